@@ -1,0 +1,41 @@
+"""advice-gym: reinforcement learning from a library of possibly unreliable advisor policies.
+
+The core is :class:`GuidedEnv`, a Gymnasium wrapper that puts the advice of every advisor in
+the info dict and can follow one advisor for a few steps (commitment), and the
+:class:`Advisor` protocol. It needs only numpy and gymnasium.
+"""
+
+from advice_gym.advisors import (
+    Advisor,
+    CallableAdvisor,
+    Compose,
+    FlattenDict,
+    MLPAdvisor,
+    Normalize,
+    RandomAdvisor,
+    SeedableAdvisor,
+    TorchModuleAdvisor,
+    as_advisor,
+)
+from advice_gym.errors import AdvisorError
+from advice_gym.guided_env import AGENT, GuidedEnv, request_commitments
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AGENT",
+    "Advisor",
+    "AdvisorError",
+    "CallableAdvisor",
+    "Compose",
+    "FlattenDict",
+    "GuidedEnv",
+    "MLPAdvisor",
+    "Normalize",
+    "RandomAdvisor",
+    "SeedableAdvisor",
+    "TorchModuleAdvisor",
+    "__version__",
+    "as_advisor",
+    "request_commitments",
+]

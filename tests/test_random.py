@@ -1,0 +1,35 @@
+"""RandomAdvisor: bounds, batch shapes, seeding."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from advice_gym import RandomAdvisor
+
+
+def test_draws_are_uniform_within_bounds():
+    space = spaces.Box(np.array([-1.0, 0.0]), np.array([1.0, 10.0]))
+    draws = RandomAdvisor(space, seed=0)(np.zeros((20000, 4)))
+    assert draws.shape == (20000, 2) and draws.dtype == np.float32
+    assert np.all(draws >= space.low) and np.all(draws <= space.high)
+    np.testing.assert_allclose(draws.mean(axis=0), [0.0, 5.0], atol=0.05)
+    np.testing.assert_allclose(draws.std(axis=0), [2 / np.sqrt(12), 10 / np.sqrt(12)], rtol=0.02)
+
+
+def test_seed_reproduces_and_dict_batches_work():
+    space = spaces.Box(-1.0, 1.0, (3,))
+    advisor = RandomAdvisor(space)
+    advisor.seed(4)
+    first = advisor({"a": np.zeros((2, 5))})
+    advisor.seed(4)
+    np.testing.assert_array_equal(first, advisor({"a": np.zeros((2, 5))}))
+    assert first.shape == (2, 3)
+
+
+def test_rejects_unbounded_or_non_box_spaces():
+    with pytest.raises(ValueError, match="finite bounds"):
+        RandomAdvisor(spaces.Box(-np.inf, np.inf, (2,)))
+    with pytest.raises(TypeError, match="Box"):
+        RandomAdvisor(spaces.Discrete(3))  # type: ignore[arg-type]
