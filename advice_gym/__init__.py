@@ -16,8 +16,10 @@ from advice_gym.advisors import (
     SeedableAdvisor,
     TorchModuleAdvisor,
     as_advisor,
+    load_actor,
+    save_actor,
 )
-from advice_gym.errors import AdvisorError
+from advice_gym.errors import AdvisorError, AdvisorFileError
 from advice_gym.guided_env import AGENT, GuidedEnv, request_commitments
 
 __version__ = "0.1.0"
@@ -26,6 +28,7 @@ __all__ = [
     "AGENT",
     "Advisor",
     "AdvisorError",
+    "AdvisorFileError",
     "CallableAdvisor",
     "Compose",
     "FlattenDict",
@@ -37,5 +40,7 @@ __all__ = [
     "TorchModuleAdvisor",
     "__version__",
     "as_advisor",
+    "load_actor",
+    "save_actor",
     "request_commitments",
 ]

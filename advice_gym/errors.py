@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-__all__ = ["AdvisorError"]
+from pathlib import Path
+
+__all__ = ["AdvisorError", "AdvisorFileError"]
 
 
 class AdvisorError(RuntimeError):
@@ -17,3 +19,17 @@ class AdvisorError(RuntimeError):
         super().__init__(message)
         self.advisor = advisor
         self.index = index
+
+
+class AdvisorFileError(ValueError):
+    """An advisor file is not in the expected format, is damaged, or does not fit the env.
+
+    The message always names the file and the problem.
+
+    Attributes:
+        path: the file.
+    """
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        self.path = Path(path)
+        super().__init__(f"{self.path}: {problem}")

@@ -9,6 +9,7 @@ from advice_gym.advisors.base import (
     as_advisor,
 )
 from advice_gym.advisors.mlp import ACTIVATIONS, MLPAdvisor, MLPStack
+from advice_gym.advisors.native import load_actor, read_actor_metadata, save_actor
 from advice_gym.advisors.random import RandomAdvisor
 from advice_gym.advisors.transforms import Compose, FlattenDict, Normalize, action_rescaling
 
@@ -27,4 +28,7 @@ __all__ = [
     "action_rescaling",
     "advisor_action_space",
     "as_advisor",
+    "load_actor",
+    "read_actor_metadata",
+    "save_actor",
 ]

@@ -8,7 +8,7 @@ little more than one: :class:`MLPStack` does that for :class:`~advice_gym.Guided
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -73,6 +73,7 @@ class MLPAdvisor:
         observation_transform: applied to the observation batch first.
         action_space: bounds of the network's outputs when they differ from the env's
             (e.g. ``Box(-1, 1)`` for a tanh actor acting in a wider env).
+        metadata: free-form facts about the network (where it was trained, its return...).
 
     Example:
         >>> import numpy as np
@@ -92,6 +93,7 @@ class MLPAdvisor:
         output_activation: str = "tanh",
         observation_transform: Callable[[Any], Any] | None = None,
         action_space: spaces.Box | None = None,
+        metadata: Mapping[str, Any] | None = None,
     ) -> None:
         if not isinstance(name, str) or not name:
             raise ValueError(f"an advisor name must be a non-empty string, got {name!r}")
@@ -128,6 +130,7 @@ class MLPAdvisor:
         self.output_activation = output_activation
         self.observation_transform = observation_transform
         self.action_space = action_space
+        self.metadata: dict[str, Any] = dict(metadata or {})
 
     @property
     def name(self) -> str:

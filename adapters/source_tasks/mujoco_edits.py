@@ -1,0 +1,277 @@
+"""Transition-modified Gymnasium MuJoCo tasks: gravity, masses, friction, gears, damping, geometry.
+
+Two kinds of edit:
+
+* **runtime edits** of the compiled ``MjModel`` (gravity, body masses, friction, actuator gear,
+  joint damping), applied by the :class:`ModelEdits` wrapper right after construction and again
+  after unpickling or deep-copying (MuJoCo envs rebuild themselves from their constructor
+  arguments, which would otherwise drop the edits). Mass edits are followed by
+  ``mujoco.mj_setConst`` so that derived quantities are recomputed;
+* **geometry edits** (bigger or smaller body parts) recompile the model from an edited XML
+  through ``mujoco.MjSpec``; the edited XML is written once to a cache folder and passed as
+  ``xml_file``.
+
+:func:`make_modified_env` combines both with the reward modifiers of
+:mod:`adapters.source_tasks.rewards`; it is the entry point of every registered source task.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from adapters.source_tasks.rewards import make_reward_wrapper
+
+__all__ = [
+    "BODY_PARTS",
+    "ModelEdits",
+    "RuntimeEdits",
+    "describe",
+    "make_modified_env",
+    "scaled_model_xml",
+]
+
+#: Geoms of each named body part, per robot (left and right legs scale together).
+BODY_PARTS: dict[str, dict[str, tuple[str, ...]]] = {
+    "Hopper": {
+        "torso": ("torso_geom",),
+        "thigh": ("thigh_geom",),
+        "leg": ("leg_geom",),
+        "foot": ("foot_geom",),
+    },
+    "Walker2d": {
+        "torso": ("torso_geom",),
+        "thigh": ("thigh_geom", "thigh_left_geom"),
+        "leg": ("leg_geom", "leg_left_geom"),
+        "foot": ("foot_geom", "foot_left_geom"),
+    },
+    "HalfCheetah": {
+        "torso": ("torso",),
+        "head": ("head",),
+        "thigh": ("bthigh", "fthigh"),
+        "leg": ("bshin", "fshin"),
+        "foot": ("bfoot", "ffoot"),
+    },
+}
+
+_XML_FILES = {"Hopper": "hopper.xml", "Walker2d": "walker2d.xml", "HalfCheetah": "half_cheetah.xml"}
+
+
+@dataclass(frozen=True)
+class RuntimeEdits:
+    """Multiplicative edits of a compiled MuJoCo model.
+
+    Attributes:
+        gravity: factor on ``opt.gravity``.
+        body_mass: factor on the mass and inertia of each named body (``"*"``: every body).
+        friction: factor on the sliding friction of every geom.
+        gear: factor on every actuator's gear (its strength).
+        damping: factor on every joint's damping.
+    """
+
+    gravity: float = 1.0
+    body_mass: Mapping[str, float] = field(default_factory=dict)
+    friction: float = 1.0
+    gear: float = 1.0
+    damping: float = 1.0
+
+    def __post_init__(self) -> None:
+        for key in ("gravity", "friction", "gear", "damping"):
+            value = getattr(self, key)
+            if not np.isfinite(value) or (key != "gravity" and value < 0):
+                raise ValueError(f"RuntimeEdits: {key} must be a finite factor >= 0, got {value}")
+        for body, factor in self.body_mass.items():
+            if not np.isfinite(factor) or factor <= 0:
+                raise ValueError(f"RuntimeEdits: mass factor of {body!r} must be > 0, got {factor}")
+
+    @property
+    def is_identity(self) -> bool:
+        """Whether applying these edits changes nothing."""
+        return (
+            self.gravity == 1.0
+            and self.friction == 1.0
+            and self.gear == 1.0
+            and self.damping == 1.0
+            and all(v == 1.0 for v in self.body_mass.values())
+        )
+
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Apply the edits to ``model`` in place (then ``mj_setConst``)."""
+        model.opt.gravity[:] = model.opt.gravity * self.gravity
+        model.geom_friction[:, 0] *= self.friction
+        model.actuator_gear[:, 0] *= self.gear
+        model.dof_damping[:] *= self.damping
+        for body, factor in self.body_mass.items():
+            ids = range(1, model.nbody) if body == "*" else [_body_id(model, body)]
+            for i in ids:
+                model.body_mass[i] *= factor
+                model.body_inertia[i] *= factor
+        mujoco.mj_setConst(model, data)
+
+
+def _body_id(model: mujoco.MjModel, name: str) -> int:
+    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    if i < 0:
+        names = [model.body(j).name for j in range(1, model.nbody)]
+        raise ValueError(f"no body named {name!r} in the model; it has {names}")
+    return int(i)
+
+
+class ModelEdits(gym.Wrapper[Any, Any, Any, Any]):
+    """Apply :class:`RuntimeEdits` to a MuJoCo env's model, and again after unpickling.
+
+    Args:
+        env: a Gymnasium MuJoCo env (``env.unwrapped.model``/``data``).
+        edits: what to change.
+    """
+
+    def __init__(self, env: gym.Env[Any, Any], edits: RuntimeEdits) -> None:
+        super().__init__(env)
+        self.edits = edits
+        self._apply()
+
+    def _apply(self) -> None:
+        base = self.env.unwrapped
+        self.edits.apply(base.model, base.data)  # type: ignore[attr-defined]
+
+    def __getstate__(self) -> dict[str, Any]:
+        return self.__dict__.copy()
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # The inner MuJoCo env was rebuilt from its constructor arguments: re-apply the edits.
+        self.__dict__.update(state)
+        self._apply()
+
+
+def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
+    """Write (once) the robot's XML with body parts scaled, and return its absolute path.
+
+    Hopper and Walker2d scale the capsule radius only, as in Henderson et al. 2017;
+    HalfCheetah scales radius and length and keeps its masses from the volumes (its
+    ``settotalmass`` is disabled).
+
+    Args:
+        robot: ``"Hopper"``, ``"Walker2d"`` or ``"HalfCheetah"``.
+        body_scale: factor per body part (the keys of :data:`BODY_PARTS` for the robot).
+    """
+    if robot not in BODY_PARTS:
+        raise ValueError(f"no geometry edits for {robot!r}; supported: {sorted(BODY_PARTS)}")
+    parts = BODY_PARTS[robot]
+    unknown = sorted(set(body_scale) - set(parts))
+    if unknown:
+        raise ValueError(f"{robot} has no body part(s) {unknown}; it has {sorted(parts)}")
+    for part, factor in body_scale.items():
+        if not np.isfinite(factor) or factor <= 0:
+            raise ValueError(f"scale of {part!r} must be > 0, got {factor}")
+    source = Path(gym.envs.mujoco.__file__).parent / "assets" / _XML_FILES[robot]
+    key = hashlib.sha256(
+        (source.read_text() + json.dumps(sorted(body_scale.items()))).encode()
+    ).hexdigest()[:16]
+    cache = Path(os.environ.get("ADVICE_GYM_CACHE", Path(tempfile.gettempdir()) / "advice_gym"))
+    target = cache / "models" / f"{robot}-{key}.xml"
+    if target.exists():
+        return target
+    spec = mujoco.MjSpec.from_file(str(source))
+    if spec.compiler.settotalmass > 0:
+        # Keep the scaling that settotalmass applied to the unedited model, then let the
+        # edited parts' masses follow their volumes (the rest of the robot is unchanged).
+        total = spec.compiler.settotalmass
+        plain = mujoco.MjSpec.from_file(str(source))
+        plain.compiler.settotalmass = -1
+        factor = total / float(plain.compile().body_subtreemass[0])
+        spec.compiler.settotalmass = -1
+        for geom in spec.geoms:
+            geom.density = geom.density * factor
+    for part, factor in body_scale.items():
+        for geom_name in parts[part]:
+            geom = spec.geom(geom_name)
+            geom.size[0] *= factor
+            if robot == "HalfCheetah":
+                fromto = np.array(geom.fromto)
+                if np.all(np.isfinite(fromto)) and np.any(fromto != 0):
+                    middle = (fromto[:3] + fromto[3:]) / 2
+                    geom.fromto = np.concatenate(
+                        [middle + (fromto[:3] - middle) * factor,
+                         middle + (fromto[3:] - middle) * factor]
+                    )
+                else:
+                    geom.size[1] *= factor
+    spec.compile()
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(spec.to_xml())
+    os.replace(tmp, target)
+    return target
+
+
+def make_modified_env(
+    base_id: str,
+    *,
+    gravity: float = 1.0,
+    body_mass: Mapping[str, float] | None = None,
+    friction: float = 1.0,
+    gear: float = 1.0,
+    damping: float = 1.0,
+    body_scale: Mapping[str, float] | None = None,
+    reward: Mapping[str, Any] | None = None,
+    **env_kwargs: Any,
+) -> gym.Env[Any, Any]:
+    """Build a Gymnasium MuJoCo env with transition and reward modifications.
+
+    The observation and action spaces are the base env's. Use it directly, or through the
+    registered source tasks (:func:`adapters.source_tasks.register_source_tasks`).
+
+    Args:
+        base_id: the target task, e.g. ``"Hopper-v5"``.
+        gravity, body_mass, friction, gear, damping: see :class:`RuntimeEdits`.
+        body_scale: factor per body part, recompiled through ``MjSpec`` (see
+            :func:`scaled_model_xml`).
+        reward: a reward modifier, e.g. ``{"kind": "target_velocity", "target": 1.0}``;
+            see :func:`adapters.source_tasks.rewards.make_reward_wrapper`.
+        **env_kwargs: passed to the base env (e.g. ``forward_reward_weight=-1``).
+
+    Example:
+        >>> env = make_modified_env("Hopper-v5", gravity=0.5)
+        >>> float(env.unwrapped.model.opt.gravity[2])
+        -4.905
+    """
+    spec = gym.spec(base_id)
+    robot = spec.name
+    if body_scale:
+        env_kwargs["xml_file"] = str(scaled_model_xml(robot, body_scale))
+    creator = gym.envs.registration.load_env_creator(spec.entry_point)  # type: ignore[arg-type]
+    env: gym.Env[Any, Any] = creator(**{**spec.kwargs, **env_kwargs})
+    edits = RuntimeEdits(
+        gravity=gravity, body_mass=dict(body_mass or {}), friction=friction, gear=gear,
+        damping=damping,
+    )
+    if not edits.is_identity:
+        env = ModelEdits(env, edits)
+    if reward:
+        env = make_reward_wrapper(env, reward)
+    return env
+
+
+def describe(kwargs: Mapping[str, Any]) -> str:
+    """A one-line description of a source task's modifications (for ``advice-gym tasks``)."""
+    parts = []
+    for key, value in kwargs.items():
+        if key == "base_id":
+            continue
+        if isinstance(value, Mapping):
+            value = ", ".join(f"{k}={v}" for k, v in value.items())
+            parts.append(f"{key}({value})")
+        else:
+            parts.append(f"{key}={value}")
+    return "; ".join(parts) or "unmodified"
+
