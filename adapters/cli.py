@@ -31,8 +31,11 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
     tasks = commands.add_parser("tasks", help="list the registered source tasks")
     tasks.add_argument("--target", help="only tasks whose target contains this, e.g. Hopper")
-    tasks.add_argument("--suite", choices=["henderson2017", "extra"],
-                       help="only the original suite, or only the extra tasks")
+    tasks.add_argument(
+        "--suite",
+        choices=["henderson2017", "extra"],
+        help="only the original suite, or only the extra tasks",
+    )
     tasks.set_defaults(handler=_tasks)
     return parser
 

@@ -23,8 +23,11 @@ from advice_gym.errors import AdvisorFileError
 
 __all__ = ["OnnxAdvisor"]
 
-_FLOAT_TYPES = {"tensor(float)": np.float32, "tensor(double)": np.float64,
-                "tensor(float16)": np.float16}
+_FLOAT_TYPES = {
+    "tensor(float)": np.float32,
+    "tensor(double)": np.float64,
+    "tensor(float16)": np.float16,
+}
 
 
 class OnnxAdvisor:
@@ -71,19 +74,21 @@ class OnnxAdvisor:
         inputs, outputs = self._session.get_inputs(), self._session.get_outputs()
         if len(inputs) != 1 or len(outputs) != 1:
             raise AdvisorFileError(
-                self.path, f"has {len(inputs)} inputs {[i.name for i in inputs]} and "
+                self.path,
+                f"has {len(inputs)} inputs {[i.name for i in inputs]} and "
                 f"{len(outputs)} outputs {[o.name for o in outputs]}; a policy graph needs "
-                "exactly one of each"
+                "exactly one of each",
             )
         self.input_name, self.output_name = inputs[0].name, outputs[0].name
         if inputs[0].type not in _FLOAT_TYPES:
-            raise AdvisorFileError(self.path, f"input {self.input_name!r} is {inputs[0].type}, "
-                                   "expected a float tensor")
+            raise AdvisorFileError(
+                self.path, f"input {self.input_name!r} is {inputs[0].type}, expected a float tensor"
+            )
         self._input_dtype = _FLOAT_TYPES[inputs[0].type]
-        _check_dims(self.path, f"input {self.input_name!r}", inputs[0].shape,
-                    observation_space.shape)
-        _check_dims(self.path, f"output {self.output_name!r}", outputs[0].shape,
-                    action_space.shape)
+        _check_dims(
+            self.path, f"input {self.input_name!r}", inputs[0].shape, observation_space.shape
+        )
+        _check_dims(self.path, f"output {self.output_name!r}", outputs[0].shape, action_space.shape)
         self._fixed_batch = inputs[0].shape[0] if isinstance(inputs[0].shape[0], int) else None
         self._name = name or self.path.stem
         self.action_space = spaces.Box(-1.0, 1.0, action_space.shape) if squashed else None
@@ -117,8 +122,11 @@ def _check_dims(path: Path, what: str, declared: list[Any], expected: tuple[int,
     for got, want in zip(declared[1:], expected, strict=True):
         if isinstance(got, int) and got != want:
             raise AdvisorFileError(
-                path, f"{what} has shape {declared}, but the environment needs "
-                f"[batch, {', '.join(map(str, expected))}]"
+                path,
+                f"{what} has shape {declared}, but the environment needs "
+                f"[batch, {', '.join(map(str, expected))}]",
             )
     if isinstance(declared[0], int) and declared[0] != 1:
-        raise AdvisorFileError(path, f"{what} has a fixed batch size {declared[0]}; use 1 or dynamic")
+        raise AdvisorFileError(
+            path, f"{what} has a fixed batch size {declared[0]}; use 1 or dynamic"
+        )

@@ -34,13 +34,18 @@ import numpy as np
 from gymnasium import spaces
 
 from adapters._optional import require
-from advice_gym.errors import AdvisorFileError
 from advice_gym import MLPAdvisor, Normalize
+from advice_gym.errors import AdvisorFileError
 
 __all__ = ["load_sb3_advisor", "load_vecnormalize_stats"]
 
-_ACTIVATIONS = {"ReLU": "relu", "Tanh": "tanh", "ELU": "elu", "Sigmoid": "sigmoid",
-                "Identity": "identity"}
+_ACTIVATIONS = {
+    "ReLU": "relu",
+    "Tanh": "tanh",
+    "ELU": "elu",
+    "Sigmoid": "sigmoid",
+    "Identity": "identity",
+}
 _PREFIXES = {
     "td3": ("actor.mu.", None),
     "sac": ("actor.latent_pi.", "actor.mu."),
@@ -95,21 +100,25 @@ def load_sb3_advisor(
         stats = load_vecnormalize_stats(vecnormalize, allow_pickle=allow_pickle)
         if stats["mean"].shape != observation_space.shape:
             raise AdvisorFileError(
-                vecnormalize, f"its statistics have shape {stats['mean'].shape}, the "
-                f"observations {observation_space.shape}"
+                vecnormalize,
+                f"its statistics have shape {stats['mean'].shape}, the "
+                f"observations {observation_space.shape}",
             )
         if stats["norm_obs"]:
-            transform = Normalize(stats["mean"], stats["var"], clip=stats["clip_obs"],
-                                  epsilon=stats["epsilon"])
+            transform = Normalize(
+                stats["mean"], stats["var"], clip=stats["clip_obs"], epsilon=stats["epsilon"]
+            )
     if weights[0].shape[0] != int(np.prod(observation_space.shape)):
         raise AdvisorFileError(
-            path, f"the policy takes {weights[0].shape[0]} inputs, the observations have "
-            f"{int(np.prod(observation_space.shape))} features"
+            path,
+            f"the policy takes {weights[0].shape[0]} inputs, the observations have "
+            f"{int(np.prod(observation_space.shape))} features",
         )
     if weights[-1].shape[1] != int(np.prod(action_space.shape)):
         raise AdvisorFileError(
-            path, f"the policy gives {weights[-1].shape[1]} actions, the env takes "
-            f"{int(np.prod(action_space.shape))}"
+            path,
+            f"the policy gives {weights[-1].shape[1]} actions, the env takes "
+            f"{int(np.prod(action_space.shape))}",
         )
     return MLPAdvisor(
         weights,
@@ -145,12 +154,14 @@ def _read_zip(path: Path, torch: Any, allow_pickle: bool) -> tuple[dict[str, Any
         except json.JSONDecodeError as exc:
             raise AdvisorFileError(path, f"has a corrupted 'data' entry ({exc})") from exc
     try:
-        state = torch.load(io.BytesIO(raw_policy), map_location="cpu",
-                           weights_only=not allow_pickle)
+        state = torch.load(
+            io.BytesIO(raw_policy), map_location="cpu", weights_only=not allow_pickle
+        )
     except pickle.UnpicklingError as exc:
         raise AdvisorFileError(
-            path, "policy.pth holds objects other than tensors; refusing to unpickle them "
-            "(pass allow_pickle=True only for a file you trust)"
+            path,
+            "policy.pth holds objects other than tensors; refusing to unpickle them "
+            "(pass allow_pickle=True only for a file you trust)",
         ) from exc
     except Exception as exc:
         raise AdvisorFileError(path, f"policy.pth cannot be read ({exc})") from exc
@@ -165,7 +176,9 @@ def _check_space(path: Path, data: dict[str, Any], key: str, space: spaces.Box) 
         return  # older files: the weight shapes are checked instead
     type_name = str(entry.get(":type:", ""))
     if "Box" not in type_name:
-        raise AdvisorFileError(path, f"its {key} is {type_name or 'unknown'}; only Box is supported")
+        raise AdvisorFileError(
+            path, f"its {key} is {type_name or 'unknown'}; only Box is supported"
+        )
     shape = entry["_shape"]
     shape = tuple(json.loads(shape) if isinstance(shape, str) else shape)
     if shape != tuple(space.shape):
@@ -186,8 +199,9 @@ def _family(path: Path, state: dict[str, Any]) -> str:
     extractor = [k for k in keys if "features_extractor" in k]
     detail = f" (it has a custom features extractor: {sorted(extractor)[:3]})" if extractor else ""
     raise AdvisorFileError(
-        path, "holds an unsupported policy: expected the MLP actor of TD3, DDPG, SAC, PPO or "
-        f"A2C{detail}"
+        path,
+        "holds an unsupported policy: expected the MLP actor of TD3, DDPG, SAC, PPO or "
+        f"A2C{detail}",
     )
 
 
@@ -213,7 +227,11 @@ def _linear_layers(
     path: Path, state: dict[str, Any], prefix: str
 ) -> tuple[list[np.ndarray], list[np.ndarray]]:
     indices = sorted(
-        {int(m.group(1)) for k in state if (m := re.match(re.escape(prefix) + r"(\d+)\.weight$", k))}
+        {
+            int(m.group(1))
+            for k in state
+            if (m := re.match(re.escape(prefix) + r"(\d+)\.weight$", k))
+        }
     )
     if not indices:
         raise AdvisorFileError(path, f"has no layers under {prefix!r}")
@@ -257,8 +275,10 @@ class _RestrictedUnpickler(pickle.Unpickler):
     def find_class(self, module: str, name: str) -> Any:
         if (module, name) in _NUMPY_GLOBALS:
             return super().find_class(module, name)
-        if module.startswith(_RECORD_MODULES) or module == "collections" and name == "OrderedDict":
-            return dict if name == "OrderedDict" else type(name, (_Record,), {})
+        if module == "collections" and name == "OrderedDict":
+            return dict
+        if module.startswith(_RECORD_MODULES):
+            return type(name, (_Record,), {})
         raise pickle.UnpicklingError(f"forbidden global {module}.{name}")
 
 
@@ -297,4 +317,3 @@ def load_vecnormalize_stats(path: str | Path, *, allow_pickle: bool = False) -> 
         "epsilon": float(fields.get("epsilon", 1e-8)),
         "norm_obs": bool(fields.get("norm_obs", True)),
     }
-

@@ -24,8 +24,8 @@ from gymnasium import spaces
 from numpy.typing import ArrayLike
 
 from adapters._optional import require
-from advice_gym.errors import AdvisorFileError
 from advice_gym import MLPAdvisor
+from advice_gym.errors import AdvisorFileError
 
 __all__ = ["load_torchrl_advisor"]
 
@@ -68,23 +68,35 @@ def load_torchrl_advisor(
     if kind == "tanh_normal":
         if weights[-1].shape[1] != 2 * act_size:
             raise AdvisorFileError(
-                label, f"a TanhNormal actor's MLP gives loc and scale: {2 * act_size} outputs "
-                f"for {act_size} actions, this one gives {weights[-1].shape[1]}"
+                label,
+                f"a TanhNormal actor's MLP gives loc and scale: {2 * act_size} outputs "
+                f"for {act_size} actions, this one gives {weights[-1].shape[1]}",
             )
         weights[-1], biases[-1] = weights[-1][:, :act_size], biases[-1][:act_size]
         declared = _declared_bounds(action_space, low, high)
-        return MLPAdvisor(weights, biases, name=name or label.stem, activation=activation,
-                          output_activation="tanh", action_space=declared,
-                          metadata={"source": "torchrl", "kind": kind})
+        return MLPAdvisor(
+            weights,
+            biases,
+            name=name or label.stem,
+            activation=activation,
+            output_activation="tanh",
+            action_space=declared,
+            metadata={"source": "torchrl", "kind": kind},
+        )
     if kind != "mlp":
         raise ValueError(f"kind must be 'mlp' or 'tanh_normal', got {kind!r}")
     if weights[-1].shape[1] != act_size:
         raise AdvisorFileError(
             label, f"the actor gives {weights[-1].shape[1]} actions, the env takes {act_size}"
         )
-    return MLPAdvisor(weights, biases, name=name or label.stem, activation=activation,
-                      output_activation=output_activation,
-                      metadata={"source": "torchrl", "kind": kind})
+    return MLPAdvisor(
+        weights,
+        biases,
+        name=name or label.stem,
+        activation=activation,
+        output_activation=output_activation,
+        metadata={"source": "torchrl", "kind": kind},
+    )
 
 
 def _state_dict(source: Any, torch: Any) -> dict[str, np.ndarray]:
@@ -127,8 +139,10 @@ def _mlp_layers(label: Path, state: dict[str, np.ndarray]) -> tuple[list[Any], l
     for i in range(1, len(weights)):
         if weights[i].shape[0] != weights[i - 1].shape[1]:
             raise AdvisorFileError(
-                label, f"layers {layers[i - 1][1]!r} and {layers[i][1]!r} do not chain "
-                f"({weights[i - 1].shape[1]} outputs, {weights[i].shape[0]} inputs): not a plain MLP"
+                label,
+                f"layers {layers[i - 1][1]!r} and {layers[i][1]!r} do not chain "
+                f"({weights[i - 1].shape[1]} outputs, {weights[i].shape[0]} inputs): "
+                "not a plain MLP",
             )
     return weights, biases
 

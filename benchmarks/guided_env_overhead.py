@@ -16,6 +16,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
+import itertools
 import platform
 import statistics
 import time
@@ -33,7 +34,7 @@ def mlp_advisor(name: str, seed: int, obs_size: int = 11, act_size: int = 3) -> 
     """A TD3-shaped actor (256x256, ReLU, tanh output) with random weights."""
     rng = np.random.default_rng(seed)
     sizes = (obs_size, *HIDDEN, act_size)
-    weights = [rng.normal(0, 1 / np.sqrt(a), (a, b)) for a, b in zip(sizes[:-1], sizes[1:])]
+    weights = [rng.normal(0, 1 / np.sqrt(a), (a, b)) for a, b in itertools.pairwise(sizes)]
     biases = [np.zeros(b) for b in sizes[1:]]
     return MLPAdvisor(weights, biases, name=name)
 
@@ -51,7 +52,7 @@ def torch_advisors(count: int) -> list | None:
     for k in range(count):
         numpy_version = mlp_advisor(f"t{k}", seed=k)
         layers: list[torch.nn.Module] = []
-        for i, (w, b) in enumerate(zip(numpy_version.weights, numpy_version.biases)):
+        for i, (w, b) in enumerate(zip(numpy_version.weights, numpy_version.biases, strict=True)):
             linear = torch.nn.Linear(*w.shape)
             linear.weight.data = torch.from_numpy(w.T.copy())
             linear.bias.data = torch.from_numpy(b.copy())
@@ -109,8 +110,10 @@ def main() -> None:
     median = {name: statistics.median(s) for name, s in samples.items()}
     bare = median["bare Hopper-v5"]
 
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, numpy {np.__version__}, one BLAS thread")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"python {platform.python_version()}, numpy {np.__version__}, one BLAS thread"
+    )
     print(f"{args.steps} steps x {args.rounds} rounds, median per configuration\n")
     print(f"| {'configuration':<30} | {'steps/s':>8} | {'us/step':>8} | {'ratio to bare':>13} |")
     print(f"|{'-' * 32}|{'-' * 10}|{'-' * 10}|{'-' * 15}|")

@@ -25,9 +25,7 @@ def make_mlp(
 ) -> MLPAdvisor:
     """A random-weight MLP advisor with the given layer sizes."""
     rng = np.random.default_rng(seed)
-    weights = [
-        rng.normal(0, 1 / np.sqrt(a), (a, b)) for a, b in itertools.pairwise(sizes)
-    ]
+    weights = [rng.normal(0, 1 / np.sqrt(a), (a, b)) for a, b in itertools.pairwise(sizes)]
     biases = [rng.normal(0, 0.1, b) for b in sizes[1:]]
     return MLPAdvisor(weights, biases, name=name, **kwargs)  # type: ignore[arg-type]
 

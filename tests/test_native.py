@@ -20,12 +20,20 @@ OBS, ACT = HOPPER.observation_space, HOPPER.action_space
 
 def _saved(tmp_path, **kwargs):
     advisor = make_mlp(
-        "walker", observation_transform=Normalize(np.arange(11.0), np.full(11, 2.0), clip=5.0),
-        action_space=spaces.Box(-1.0, 1.0, (3,)), **kwargs,
+        "walker",
+        observation_transform=Normalize(np.arange(11.0), np.full(11, 2.0), clip=5.0),
+        action_space=spaces.Box(-1.0, 1.0, (3,)),
+        **kwargs,
     )
-    path = save_actor(tmp_path / "actor.safetensors", advisor, observation_space=OBS,
-                      action_space=ACT, source_task="advice_gym/HopperGravityHalf-v0",
-                      training_steps=1234, measured_return=987.5)
+    path = save_actor(
+        tmp_path / "actor.safetensors",
+        advisor,
+        observation_space=OBS,
+        action_space=ACT,
+        source_task="advice_gym/HopperGravityHalf-v0",
+        training_steps=1234,
+        measured_return=987.5,
+    )
     return advisor, path
 
 
@@ -50,8 +58,9 @@ def test_files_are_standard_safetensors(tmp_path):
     advisor, path = _saved(tmp_path)
     tensors = safetensors_numpy.load_file(str(path))
     np.testing.assert_array_equal(tensors["layers.0.weight"], advisor.weights[0].T)
-    safetensors_numpy.save_file({"x": np.ones((2, 3), np.float32)}, str(tmp_path / "x.st"),
-                                metadata={"k": "v"})
+    safetensors_numpy.save_file(
+        {"x": np.ones((2, 3), np.float32)}, str(tmp_path / "x.st"), metadata={"k": "v"}
+    )
     ours, metadata = read_safetensors(tmp_path / "x.st")
     np.testing.assert_array_equal(ours["x"], np.ones((2, 3))) and metadata == {"k": "v"}
 
@@ -77,7 +86,7 @@ def test_not_a_safetensors_file(tmp_path):
     path.write_bytes(b"PK\x03\x04 definitely not safetensors")
     with pytest.raises(AdvisorFileError, match=r"policy\.zip: is not a safetensors file"):
         load_actor(path)
-    with pytest.raises(AdvisorFileError, match="does-not-exist.*cannot be read"):
+    with pytest.raises(AdvisorFileError, match=r"does-not-exist.*cannot be read"):
         load_actor(tmp_path / "does-not-exist.safetensors")
 
 
@@ -97,7 +106,7 @@ def test_corrupted_tensor_entry(tmp_path):
     encoded = json.dumps(header).encode()
     encoded += b" " * (-len(encoded) % 8)
     path.write_bytes(struct.pack("<Q", len(encoded)) + encoded + raw[8 + size :])
-    with pytest.raises(AdvisorFileError, match="corrupted: tensor 'layers.0.weight'"):
+    with pytest.raises(AdvisorFileError, match=r"corrupted: tensor 'layers.0.weight'"):
         load_actor(path)
 
 

@@ -43,8 +43,9 @@ def trained(tmp_path_factory):
             policy_kwargs = {"net_arch": [32, 32]}
             if algo == "PPO":
                 policy_kwargs["activation_fn"] = torch.nn.ReLU
-            model = getattr(sb3, algo)("MlpPolicy", venv, seed=0, verbose=0,
-                                       policy_kwargs=policy_kwargs, **kwargs)
+            model = getattr(sb3, algo)(
+                "MlpPolicy", venv, seed=0, verbose=0, policy_kwargs=policy_kwargs, **kwargs
+            )
             model.learn(300)
             model.save(folder / f"{algo}.zip")
             venv.save(folder / f"{algo}-vecnormalize.pkl")
@@ -56,8 +57,12 @@ def trained(tmp_path_factory):
 def test_advice_equals_model_predict(trained, algo):
     model, venv, path, stats = trained[algo]
     hopper = gym.make("Hopper-v5")
-    advisor = load_sb3_advisor(path, observation_space=hopper.observation_space,
-                               action_space=hopper.action_space, vecnormalize=stats)
+    advisor = load_sb3_advisor(
+        path,
+        observation_space=hopper.observation_space,
+        action_space=hopper.action_space,
+        vecnormalize=stats,
+    )
     assert advisor.name == algo
     env = GuidedEnv(hopper, [advisor], random_advisor=False)
     obs, info = env.reset(seed=0)
@@ -74,8 +79,9 @@ def test_advice_equals_model_predict(trained, algo):
 def test_without_vecnormalize_matches_raw_predict(trained):
     model, _, path, _ = trained["TD3"]
     hopper = gym.make("Hopper-v5")
-    advisor = load_sb3_advisor(path, observation_space=hopper.observation_space,
-                               action_space=hopper.action_space)
+    advisor = load_sb3_advisor(
+        path, observation_space=hopper.observation_space, action_space=hopper.action_space
+    )
     env = GuidedEnv(hopper, [advisor], random_advisor=False)
     obs, info = env.reset(seed=1)
     expected, _ = model.predict(obs, deterministic=True)
@@ -109,8 +115,9 @@ def test_malicious_zip_executes_nothing(trained, tmp_path):
         data[key] = {**entry, ":serialized:": payload}
     evil_data = tmp_path / "evil_data.zip"
     _rewrite(path, evil_data, {"data": json.dumps(data).encode()})
-    advisor = load_sb3_advisor(evil_data, observation_space=hopper.observation_space,
-                               action_space=hopper.action_space)
+    advisor = load_sb3_advisor(
+        evil_data, observation_space=hopper.observation_space, action_space=hopper.action_space
+    )
     assert advisor(np.zeros((1, 11))).shape == (1, 3)
     assert not marker.exists()
 
@@ -118,9 +125,12 @@ def test_malicious_zip_executes_nothing(trained, tmp_path):
     torch.save({"actor.mu.0.weight": _Exploit(str(marker))}, buffer)
     evil_weights = tmp_path / "evil_weights.zip"
     _rewrite(path, evil_weights, {"policy.pth": buffer.getvalue()})
-    with pytest.raises(AdvisorFileError, match="evil_weights.zip: policy.pth holds objects"):
-        load_sb3_advisor(evil_weights, observation_space=hopper.observation_space,
-                         action_space=hopper.action_space)
+    with pytest.raises(AdvisorFileError, match=r"evil_weights.zip: policy.pth holds objects"):
+        load_sb3_advisor(
+            evil_weights,
+            observation_space=hopper.observation_space,
+            action_space=hopper.action_space,
+        )
     assert not marker.exists()
 
     evil_stats = tmp_path / "evil.pkl"
@@ -148,14 +158,16 @@ def test_bad_files_get_clear_errors(trained, tmp_path):
         load_sb3_advisor(not_zip, **spaces_)
     truncated = tmp_path / "truncated.zip"
     truncated.write_bytes(path.read_bytes()[:2000])
-    with pytest.raises(AdvisorFileError, match="truncated.zip"):
+    with pytest.raises(AdvisorFileError, match=r"truncated.zip"):
         load_sb3_advisor(truncated, **spaces_)
     with pytest.raises(AdvisorFileError, match=r"observation shape is \(11,\).*\(17,\)"):
-        load_sb3_advisor(path, observation_space=walker.observation_space,
-                         action_space=hopper.action_space)
+        load_sb3_advisor(
+            path, observation_space=walker.observation_space, action_space=hopper.action_space
+        )
     with pytest.raises(AdvisorFileError, match=r"action shape is \(3,\).*\(6,\)"):
-        load_sb3_advisor(path, observation_space=hopper.observation_space,
-                         action_space=walker.action_space)
+        load_sb3_advisor(
+            path, observation_space=hopper.observation_space, action_space=walker.action_space
+        )
     buffer = io.BytesIO()
     torch.save({"q_net.q_net.0.weight": torch.zeros(4, 11)}, buffer)
     unsupported = tmp_path / "dqn.zip"

@@ -36,15 +36,18 @@ def _directional_walker(move_speed: float, direction: float, random: Any) -> Any
     class DirectionalWalker(walker.PlanarWalker):
         def get_reward(self, physics: Any) -> float:
             standing = rewards.tolerance(
-                physics.torso_height(), bounds=(walker._STAND_HEIGHT, float("inf")),
+                physics.torso_height(),
+                bounds=(walker._STAND_HEIGHT, float("inf")),
                 margin=walker._STAND_HEIGHT / 2,
             )
             upright = (1 + physics.torso_upright()) / 2
             stand_reward = (3 * standing + upright) / 4
             move_reward = rewards.tolerance(
                 direction * physics.horizontal_velocity(),
-                bounds=(self._move_speed, float("inf")), margin=self._move_speed / 2,
-                value_at_margin=0.5, sigmoid="linear",
+                bounds=(self._move_speed, float("inf")),
+                margin=self._move_speed / 2,
+                value_at_margin=0.5,
+                sigmoid="linear",
             )
             return float(stand_reward * (5 * move_reward + 1) / 6)
 
@@ -114,8 +117,12 @@ def make_dm_control_source(
             fromto = np.asarray(geom.fromto)
             if np.all(np.isfinite(fromto)) and np.any(fromto != 0):
                 middle = (fromto[:3] + fromto[3:]) / 2
-                geom.fromto = np.concatenate([middle + (fromto[:3] - middle) * factor,
-                                              middle + (fromto[3:] - middle) * factor])
+                geom.fromto = np.concatenate(
+                    [
+                        middle + (fromto[:3] - middle) * factor,
+                        middle + (fromto[3:] - middle) * factor,
+                    ]
+                )
         physics = module.Physics.from_xml_string(spec.to_xml(), assets)
     task_object = base.task
     if domain == "walker" and (walker_speed is not None or walker_direction != 1.0):
@@ -124,6 +131,8 @@ def make_dm_control_source(
             raise ValueError(f"walker_speed must be > 0, got {speed}")
         task_object = _directional_walker(speed, walker_direction, seed)
     model = physics.model.ptr
+    if gravity != 1.0 and model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY:
+        raise ValueError(f"the {domain} model disables gravity: a gravity edit changes nothing")
     model.opt.gravity[:] = model.opt.gravity * gravity
     for body, factor in (body_mass or {}).items():
         i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
@@ -135,7 +144,9 @@ def make_dm_control_source(
         model.body_inertia[i] *= factor
     mujoco.mj_setConst(model, physics.data.ptr)
     env = control.Environment(
-        physics, task_object, time_limit=base._step_limit * base.control_timestep(),
+        physics,
+        task_object,
+        time_limit=base._step_limit * base.control_timestep(),
         control_timestep=base.control_timestep(),
     )
     gym_env: gym.Env[Any, Any] = shimmy.DmControlCompatibilityV0(env)

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import gymnasium.envs.mujoco as gym_mujoco_envs
 import mujoco
 import numpy as np
 
@@ -173,7 +174,7 @@ def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
     for part, factor in body_scale.items():
         if not np.isfinite(factor) or factor <= 0:
             raise ValueError(f"scale of {part!r} must be > 0, got {factor}")
-    source = Path(gym.envs.mujoco.__file__).parent / "assets" / _XML_FILES[robot]
+    source = Path(gym_mujoco_envs.__file__).parent / "assets" / _XML_FILES[robot]
     key = hashlib.sha256(
         (source.read_text() + json.dumps(sorted(body_scale.items()))).encode()
     ).hexdigest()[:16]
@@ -201,8 +202,10 @@ def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
                 if np.all(np.isfinite(fromto)) and np.any(fromto != 0):
                     middle = (fromto[:3] + fromto[3:]) / 2
                     geom.fromto = np.concatenate(
-                        [middle + (fromto[:3] - middle) * factor,
-                         middle + (fromto[3:] - middle) * factor]
+                        [
+                            middle + (fromto[:3] - middle) * factor,
+                            middle + (fromto[3:] - middle) * factor,
+                        ]
                     )
                 else:
                     geom.size[1] *= factor
@@ -252,7 +255,10 @@ def make_modified_env(
     creator = gym.envs.registration.load_env_creator(spec.entry_point)  # type: ignore[arg-type]
     env: gym.Env[Any, Any] = creator(**{**spec.kwargs, **env_kwargs})
     edits = RuntimeEdits(
-        gravity=gravity, body_mass=dict(body_mass or {}), friction=friction, gear=gear,
+        gravity=gravity,
+        body_mass=dict(body_mass or {}),
+        friction=friction,
+        gear=gear,
         damping=damping,
     )
     if not edits.is_identity:
@@ -274,4 +280,3 @@ def describe(kwargs: Mapping[str, Any]) -> str:
         else:
             parts.append(f"{key}={value}")
     return "; ".join(parts) or "unmodified"
-

@@ -61,22 +61,42 @@ def _mujoco_tasks() -> list[SourceTask]:
     for robot, parts in BODY_PARTS.items():
         target = f"{robot}-v5"
         for label, factor in _GRAVITY.items():
-            tasks.append(SourceTask(f"{robot}Gravity{label}", target,
-                                    {"base_id": target, "gravity": factor}, suite="henderson2017"))
+            tasks.append(
+                SourceTask(
+                    f"{robot}Gravity{label}",
+                    target,
+                    {"base_id": target, "gravity": factor},
+                    suite="henderson2017",
+                )
+            )
         for size, factor in _SIZE.items():
             for part in parts:
-                tasks.append(SourceTask(
-                    f"{robot}{size}{part.capitalize()}", target,
-                    {"base_id": target, "body_scale": {part: factor}}, suite="henderson2017",
-                ))
+                tasks.append(
+                    SourceTask(
+                        f"{robot}{size}{part.capitalize()}",
+                        target,
+                        {"base_id": target, "body_scale": {part: factor}},
+                        suite="henderson2017",
+                    )
+                )
         tasks += [
-            SourceTask(f"{robot}Backward", target, {"base_id": target, "forward_reward_weight": -1.0}),
-            SourceTask(f"{robot}TargetVelocity", target,
-                       {"base_id": target, "reward": {"kind": "target_velocity", "target": 1.0}}),
-            SourceTask(f"{robot}CtrlCostX10", target,
-                       {"base_id": target, "ctrl_cost_weight": 1e-2 if robot != "HalfCheetah" else 1.0}),
+            SourceTask(
+                f"{robot}Backward", target, {"base_id": target, "forward_reward_weight": -1.0}
+            ),
+            SourceTask(
+                f"{robot}TargetVelocity",
+                target,
+                {"base_id": target, "reward": {"kind": "target_velocity", "target": 1.0}},
+            ),
+            SourceTask(
+                f"{robot}CtrlCostX10",
+                target,
+                {"base_id": target, "ctrl_cost_weight": 1e-2 if robot != "HalfCheetah" else 1.0},
+            ),
             SourceTask(f"{robot}Jump", target, {"base_id": target, "reward": {"kind": "jump"}}),
-            SourceTask(f"{robot}HeavyTorso", target, {"base_id": target, "body_mass": {"torso": 2.0}}),
+            SourceTask(
+                f"{robot}HeavyTorso", target, {"base_id": target, "body_mass": {"torso": 2.0}}
+            ),
             SourceTask(f"{robot}LowFriction", target, {"base_id": target, "friction": 0.5}),
             SourceTask(f"{robot}WeakActuators", target, {"base_id": target, "gear": 0.7}),
             SourceTask(f"{robot}HighDamping", target, {"base_id": target, "damping": 3.0}),
@@ -92,8 +112,10 @@ def _dm_control_tasks() -> list[SourceTask]:
     def dmc(name: str, target: str, **kwargs: Any) -> SourceTask:
         return SourceTask(name, target, kwargs, entry_point=_DMC_ENTRY, max_episode_steps=None)
 
-    run, turn, reach = "dm_control/walker-run-v0", "dm_control/finger-turn_hard-v0", (
-        "dm_control/reacher-hard-v0"
+    run, turn, reach = (
+        "dm_control/walker-run-v0",
+        "dm_control/finger-turn_hard-v0",
+        ("dm_control/reacher-hard-v0"),
     )
     return [
         dmc("walker-run-GravityHalf", run, **walker, gravity=0.5),
@@ -102,7 +124,7 @@ def _dm_control_tasks() -> list[SourceTask]:
         dmc("walker-run-BigTorso", run, **walker, geom_scale={"torso": 1.25}),
         dmc("walker-run-Backward", run, **walker, walker_direction=-1.0),
         dmc("walker-run-Walk", run, **walker, walker_speed=1.0),
-        dmc("finger-turn_hard-GravityHalf", turn, **finger, gravity=0.5),
+        dmc("finger-turn_hard-BigFingertip", turn, **finger, geom_scale={"fingertip": 1.5}),
         dmc("finger-turn_hard-HeavySpinner", turn, **finger, body_mass={"spinner": 3.0}),
         dmc("reacher-hard-HeavyArm", reach, **reacher, body_mass={"arm": 2.0, "hand": 2.0}),
         dmc("reacher-hard-LongArm", reach, **reacher, geom_scale={"arm": 1.25}),

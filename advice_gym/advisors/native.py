@@ -56,7 +56,9 @@ def write_safetensors(
     for name in sorted(tensors):
         array = np.ascontiguousarray(tensors[name])
         if array.dtype not in _NAMES:
-            raise TypeError(f"write_safetensors: tensor {name!r} has unsupported dtype {array.dtype}")
+            raise TypeError(
+                f"write_safetensors: tensor {name!r} has unsupported dtype {array.dtype}"
+            )
         blob = array.astype(array.dtype.newbyteorder("<"), copy=False).tobytes()
         header[name] = {
             "dtype": _NAMES[array.dtype],
@@ -107,8 +109,9 @@ def read_safetensors(path: str | Path) -> tuple[dict[str, NDArray[Any]], dict[st
             )
         if end - begin != expected or begin < 0:
             raise AdvisorFileError(
-                path, f"is corrupted: tensor {name!r} of shape {shape} needs {expected} bytes, "
-                f"its offsets give {end - begin}"
+                path,
+                f"is corrupted: tensor {name!r} of shape {shape} needs {expected} bytes, "
+                f"its offsets give {end - begin}",
             )
         tensors[name] = np.frombuffer(data[begin:end], dtype=np.dtype(dtype).newbyteorder("<"))
         tensors[name] = tensors[name].reshape(shape).astype(dtype)
@@ -250,8 +253,8 @@ def load_actor(
         >>> box = spaces.Box(-1.0, 1.0, (1,))
         >>> path = save_actor(tempfile.mkdtemp() + "/a.safetensors", actor,
         ...                   observation_space=spaces.Box(-5.0, 5.0, (2,)), action_space=box)
-        >>> load_actor(path)(np.array([[0.1, 0.2]]))
-        array([[0.2913126]], dtype=float32)
+        >>> round(float(load_actor(path)(np.array([[0.1, 0.2]]))[0, 0]), 4)  # tanh(0.3)
+        0.2913
     """
     path = Path(path)
     tensors, meta = _parse(path)
@@ -265,8 +268,9 @@ def load_actor(
             raise AdvisorFileError(path, f"is missing tensor {exc.args[0]!r}") from exc
         if w.shape != (sizes[i + 1], sizes[i]) or b.shape != (sizes[i + 1],):
             raise AdvisorFileError(
-                path, f"layer {i} has weight {w.shape} and bias {b.shape}; the architecture "
-                f"{sizes} needs {(sizes[i + 1], sizes[i])} and {(sizes[i + 1],)}"
+                path,
+                f"layer {i} has weight {w.shape} and bias {b.shape}; the architecture "
+                f"{sizes} needs {(sizes[i + 1], sizes[i])} and {(sizes[i + 1],)}",
             )
         weights.append(w.T)
         biases.append(b)
@@ -278,7 +282,9 @@ def load_actor(
     if meta.get("normalization"):
         norm = meta["normalization"]
         transform = Normalize(
-            tensors["obs_norm.mean"], tensors["obs_norm.var"], clip=norm.get("clip"),
+            tensors["obs_norm.mean"],
+            tensors["obs_norm.var"],
+            clip=norm.get("clip"),
             epsilon=float(norm.get("epsilon", 0.0)),
         )
     output = meta.get("output_space")
@@ -319,9 +325,7 @@ def _parse(path: Path) -> tuple[dict[str, NDArray[Any]], dict[str, Any]]:
     return tensors, meta
 
 
-def _check_shape(
-    path: Path, what: str, stored: tuple[int, ...], space: spaces.Box | None
-) -> None:
+def _check_shape(path: Path, what: str, stored: tuple[int, ...], space: spaces.Box | None) -> None:
     if space is not None and tuple(space.shape) != tuple(stored):
         raise AdvisorFileError(
             path, f"its {what} shape is {tuple(stored)} but the environment's is {space.shape}"
