@@ -19,6 +19,7 @@ import argparse
 import itertools
 import platform
 import statistics
+import tempfile
 import time
 from collections.abc import Callable
 
@@ -62,7 +63,30 @@ def torch_advisors(count: int) -> list | None:
     return out
 
 
-def configurations() -> dict[str, Callable[[], gym.Env]]:
+def onnx_advisors(count: int, folder: str) -> list | None:
+    """The same networks exported to ONNX and run by ONNX Runtime (None without it)."""
+    modules = torch_advisors(count)
+    try:
+        import onnxruntime  # noqa: F401
+        import torch
+
+        from adapters.onnx import OnnxAdvisor
+    except ImportError:
+        return None
+    if modules is None:
+        return None
+    env = gym.make("Hopper-v5")
+    out = []
+    for k, advisor in enumerate(modules):
+        path = os.path.join(folder, f"advisor{k}.onnx")
+        torch.onnx.export(advisor._module, torch.zeros(1, 11), path, input_names=["input"],
+                          dynamic_axes={"input": {0: "batch"}}, opset_version=17, dynamo=False)
+        out.append(OnnxAdvisor(path, observation_space=env.observation_space,
+                               action_space=env.action_space, name=f"o{k}"))
+    return out
+
+
+def configurations(folder: str) -> dict[str, Callable[[], gym.Env]]:
     """Name -> factory of the env to time."""
     configs: dict[str, Callable[[], gym.Env]] = {"bare Hopper-v5": lambda: gym.make("Hopper-v5")}
     for k in (1, 3, 8):
@@ -77,6 +101,11 @@ def configurations() -> dict[str, Callable[[], gym.Env]]:
     if torch_advisors(1) is not None:
         configs["GuidedEnv, 3 MLP (torch)"] = lambda: GuidedEnv(
             gym.make("Hopper-v5"), torch_advisors(3), random_advisor=False
+        )
+    onnx = onnx_advisors(3, folder)
+    if onnx is not None:
+        configs["GuidedEnv, 3 MLP (ONNX Runtime)"] = lambda: GuidedEnv(
+            gym.make("Hopper-v5"), onnx, random_advisor=False
         )
     return configs
 
@@ -99,7 +128,7 @@ def main() -> None:
     args = parser.parse_args()
 
     actions = np.random.default_rng(0).uniform(-1, 1, (args.steps, 3)).astype(np.float32)
-    configs = configurations()
+    configs = configurations(tempfile.mkdtemp())
     envs = {name: make() for name, make in configs.items()}
     for env in envs.values():  # warm-up: caches, lazy imports
         time_steps(env, actions[:500])
@@ -115,11 +144,11 @@ def main() -> None:
         f"python {platform.python_version()}, numpy {np.__version__}, one BLAS thread"
     )
     print(f"{args.steps} steps x {args.rounds} rounds, median per configuration\n")
-    print(f"| {'configuration':<30} | {'steps/s':>8} | {'us/step':>8} | {'ratio to bare':>13} |")
-    print(f"|{'-' * 32}|{'-' * 10}|{'-' * 10}|{'-' * 15}|")
+    print(f"| {'configuration':<32} | {'steps/s':>8} | {'us/step':>8} | {'ratio to bare':>13} |")
+    print(f"|{'-' * 34}|{'-' * 10}|{'-' * 10}|{'-' * 15}|")
     for name, seconds in median.items():
         print(
-            f"| {name:<30} | {args.steps / seconds:>8.0f} | {1e6 * seconds / args.steps:>8.1f} "
+            f"| {name:<32} | {args.steps / seconds:>8.0f} | {1e6 * seconds / args.steps:>8.1f} "
             f"| {seconds / bare:>13.2f} |"
         )
     for env in envs.values():

@@ -1,0 +1,164 @@
+"""Training configuration: pydantic models, loadable from YAML, validated with clear messages.
+
+Defaults follow the LEA authors' code where the paper is silent (see the docs' "Open
+details" page): advice is selected with the *target* critic and consulted with probability
+0.2 at each step where no commitment runs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+__all__ = ["AgentConfig", "AdviceConfig", "AdvisorSpec", "TrainConfig", "ConfigError", "load_config"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class AgentConfig(_Strict):
+    """The off-policy learner (DDPG, or TD3 with ``algorithm="td3"``)."""
+
+    algorithm: Literal["ddpg", "td3"] = "ddpg"
+    hidden_sizes: tuple[int, ...] = Field((256, 256), min_length=1)
+    gamma: float = Field(0.99, ge=0.0, le=1.0)
+    tau: float = Field(0.005, gt=0.0, le=1.0)
+    batch_size: int = Field(256, ge=1)
+    buffer_size: int = Field(1_000_000, ge=1)
+    warmup_steps: int = Field(1000, ge=0, description="uniform random actions first")
+    actor_lr: float = Field(3e-4, gt=0.0)
+    critic_lr: float = Field(3e-4, gt=0.0)
+    exploration_noise: float = Field(0.1, ge=0.0, description="Gaussian std, fraction of range")
+    updates_per_step: int = Field(1, ge=1)
+    policy_delay: int = Field(2, ge=1, description="TD3 only")
+    target_policy_noise: float = Field(0.2, ge=0.0, description="TD3 only")
+    target_noise_clip: float = Field(0.5, ge=0.0, description="TD3 only")
+
+    @model_validator(mode="after")
+    def _sizes_positive(self) -> AgentConfig:
+        if any(h < 1 for h in self.hidden_sizes):
+            raise ValueError(f"hidden_sizes must be positive, got {list(self.hidden_sizes)}")
+        return self
+
+
+class AdvisorSpec(_Strict):
+    """An advisor file, loaded by :func:`adapters.loading.load_advisor`."""
+
+    path: Path
+    format: Literal["native", "sb3", "onnx", "torchrl"] = "native"
+    name: str | None = None
+
+
+class AdviceConfig(_Strict):
+    """How advice is used: LEA-V, LEA-P, fine-tuning, or none (plain DDPG/TD3)."""
+
+    method: Literal["none", "lea-v", "lea-p", "finetune"] = "lea-v"
+    advisors: tuple[AdvisorSpec, ...] = ()
+    random_advisor: bool = True
+    commitment: int = Field(5, ge=1, description="C: steps an advisor is followed (sec. 3.8)")
+    reuse_prob: float = Field(0.2, ge=0.0, le=1.0, description="chance to consult advice")
+    selection_critic: Literal["target", "online"] = "target"
+    epsilon: float = Field(0.0, ge=0.0, le=1.0, description="chance of a uniform random action")
+    beta_a: float = Field(1.0, ge=0.0, description="LEA-P imitation weight (eq. 2)")
+    finetune_from: str | None = Field(None, description="advisor name to initialise the actor")
+
+
+class TrainConfig(_Strict):
+    """A training run."""
+
+    env_id: str = "Hopper-v5"
+    env_kwargs: dict[str, Any] = Field(default_factory=dict)
+    total_steps: int = Field(100_000, ge=1)
+    seed: int = 0
+    agent: AgentConfig = AgentConfig()
+    advice: AdviceConfig = AdviceConfig()
+    eval_every: int = Field(5000, ge=1)
+    eval_episodes: int = Field(10, ge=1)
+    checkpoint_every: int = Field(10_000, ge=1)
+    out_dir: Path = Path("runs/default")
+    threads: int = Field(1, ge=1)
+    device: str = "cpu"
+    progress: bool = True
+    tensorboard: bool = True
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TrainConfig:
+        if self.agent.batch_size > self.agent.buffer_size:
+            raise ValueError(
+                f"agent.batch_size ({self.agent.batch_size}) is larger than agent.buffer_size "
+                f"({self.agent.buffer_size})"
+            )
+        if self.advice.method == "finetune" and not self.advice.finetune_from:
+            raise ValueError("advice.method 'finetune' needs advice.finetune_from (an advisor name)")
+        return self
+
+
+class ConfigError(ValueError):
+    """A configuration file or value that cannot be used; the message says where and why."""
+
+
+def _explain(error: ValidationError, source: str) -> str:
+    lines = [f"invalid configuration ({source}):"]
+    for item in error.errors():
+        where = ".".join(str(p) for p in item["loc"]) or "(top level)"
+        message = item["msg"]
+        if item["type"] == "extra_forbidden":
+            message = "unknown key"
+        lines.append(f"  {where}: {message}" + (
+            f" (got {item['input']!r})" if item["type"] != "extra_forbidden" and "input" in item
+            and not isinstance(item["input"], dict) else ""
+        ))
+    return "\n".join(lines)
+
+
+def load_config(
+    path: str | Path | None = None, overrides: dict[str, Any] | None = None
+) -> TrainConfig:
+    """Build a :class:`TrainConfig` from a YAML file and/or dotted overrides.
+
+    Args:
+        path: a YAML file (keys as in :class:`TrainConfig`), or ``None`` for the defaults.
+        overrides: ``{"agent.batch_size": 64, "total_steps": 5000}``; applied after the file.
+
+    Raises:
+        ConfigError: an unreadable file, bad YAML, unknown keys, wrong types or impossible
+            values, each named by its dotted key.
+
+    Example:
+        >>> load_config(overrides={"advice.commitment": 3}).advice.commitment
+        3
+        >>> load_config(overrides={"advice.commitment": 0})
+        Traceback (most recent call last):
+        ...
+        advice_gym.algorithms.common.config.ConfigError: invalid configuration (overrides):
+          advice.commitment: Input should be greater than or equal to 1 (got 0)
+    """
+    data: dict[str, Any] = {}
+    source = "overrides"
+    if path is not None:
+        source = str(path)
+        try:
+            loaded = yaml.safe_load(Path(path).read_text())
+        except OSError as exc:
+            raise ConfigError(f"cannot read configuration {path}: {exc.strerror or exc}") from exc
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path} is not valid YAML: {exc}") from exc
+        if loaded is not None and not isinstance(loaded, dict):
+            raise ConfigError(f"{path}: expected a mapping at the top level, got {type(loaded).__name__}")
+        data = loaded or {}
+    for dotted, value in (overrides or {}).items():
+        node = data
+        *parents, leaf = dotted.split(".")
+        for key in parents:
+            node = node.setdefault(key, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"override {dotted!r}: {key!r} is not a section")
+        node[leaf] = value
+    try:
+        return TrainConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_explain(exc, source)) from None

@@ -1,0 +1,120 @@
+"""LEA: learning from a library of advisors with the critic (LEA-V) or by imitation (LEA-P).
+
+Both act with the guiding policy of eq. 5: the best of the advice on offer and the student's
+own action, scored by the critic; when an advisor's action wins, the agent commits to that
+advisor for ``C`` steps through :meth:`advice_gym.GuidedEnv.commit`.
+
+* **LEA-V** (critic-based) changes the Bellman target (eq. 6): the value at ``s'`` is the best
+  of ``Q'(s', a)`` over the advice at ``s'`` and ``mu'(s')``. The advice at ``s'`` is the
+  ``info["advice"]`` returned with ``s'``, stored with the transition, so updates run no
+  advisor: exact for deterministic advisors. For the random advisor the stored row is the one
+  uniform draw that was on offer at ``s'``. The actor is trained as in DDPG (eq. 1).
+* **LEA-P** (actor-based) keeps DDPG's target and adds to the actor loss
+  ``beta_A * mean_i ||mu(s_i) - a*_i||^2`` with ``a*_i`` the best of the advice at ``s_i`` and
+  ``mu(s_i)`` (eq. 2): a per-sample squared norm, averaged over the batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from advice_gym.algorithms.common.buffer import Batch
+from advice_gym.algorithms.td3 import TD3
+
+__all__ = ["LEAV", "LEAP", "best_candidates", "select_advice"]
+
+
+def best_candidates(
+    agent: TD3,
+    obs: torch.Tensor,
+    advice: torch.Tensor,
+    valid: torch.Tensor,
+    student: torch.Tensor,
+    which: str,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Argmax over ``advice (B, K, A) ∪ {student (B, A)}`` of ``Q(s, ·)``.
+
+    Returns:
+        ``(index, action)``: ``index`` in ``[0, K]`` (``K`` is the student), ``action (B, A)``.
+    """
+    candidates = torch.cat([advice, student[:, None, :]], dim=1)
+    values = agent.candidate_values(obs, candidates, which)
+    mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
+    values = values.masked_fill(~mask, -torch.inf)
+    index = values.argmax(dim=1)
+    return index, candidates[torch.arange(len(index)), index]
+
+
+def select_advice(
+    agent: TD3,
+    obs: np.ndarray,
+    advice: np.ndarray,
+    valid: np.ndarray,
+    student_action: np.ndarray,
+    which: str,
+) -> int:
+    """Eq. 5 at one state: the index of the best candidate (``K`` = the student's action)."""
+    index, _ = best_candidates(
+        agent,
+        agent.tensor(obs).reshape(1, -1),
+        agent.tensor(advice).reshape(1, advice.shape[0], -1),
+        torch.as_tensor(np.asarray(valid, dtype=bool)[None], device=agent.device),
+        agent.tensor(student_action).reshape(1, -1),
+        which,
+    )
+    return int(index[0])
+
+
+class LEAV(TD3):
+    """LEA-V: the Bellman target maximises over the stored next-state advice (eq. 6)."""
+
+    def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
+        """``max over advice(s') ∪ {mu'(s')}`` of ``min_i Q'_i(s', a)``."""
+        if batch.next_advice is None or batch.next_advice_valid is None:
+            raise ValueError("LEA-V needs the next-state advice stored with each transition")
+        student = self.target_action(next_obs)
+        advice = self.tensor(batch.next_advice)
+        candidates = torch.cat([advice, student[:, None, :]], dim=1)
+        batch_size, m, _ = candidates.shape
+        repeated = next_obs[:, None, :].expand(batch_size, m, next_obs.shape[-1])
+        values = self.critic_target(repeated.reshape(batch_size * m, -1),
+                                    candidates.reshape(batch_size * m, -1))
+        values = values.min(dim=0).values.reshape(batch_size, m)
+        valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
+        mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
+        return values.masked_fill(~mask, -torch.inf).max(dim=1).values
+
+
+class LEAP(TD3):
+    """LEA-P: DDPG's actor loss plus ``beta_A`` times the imitation of the best advice (eq. 2).
+
+    Args:
+        beta_a: the imitation weight.
+        selection_critic: ``"online"`` or ``"target"``: the critic that picks ``a*``.
+        *args, **kwargs: as :class:`~advice_gym.algorithms.td3.TD3`.
+    """
+
+    def __init__(self, *args: object, beta_a: float = 1.0, selection_critic: str = "online",
+                 **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+        self.beta_a = beta_a
+        self.selection_critic = selection_critic
+
+    def imitation_loss(self, batch: Batch, obs: torch.Tensor, mu: torch.Tensor) -> torch.Tensor:
+        """``mean_i ||mu(s_i) - a*_i||^2`` (the per-sample squared norm, then the mean)."""
+        if batch.advice is None or batch.advice_valid is None:
+            raise ValueError("LEA-P needs the advice at s stored with each transition")
+        _, best = best_candidates(
+            self, obs, self.tensor(batch.advice),
+            torch.as_tensor(batch.advice_valid, device=self.device), mu.detach(),
+            self.selection_critic,
+        )
+        return ((mu - best) ** 2).sum(dim=1).mean()
+
+    def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
+        """``-Q_1(s, mu(s)) + beta_A * imitation``, both averaged over the batch."""
+        mu = self.actor(obs)
+        rl = -self.critic(obs, mu)[0].mean()
+        imitation = self.imitation_loss(batch, obs, mu)
+        return rl + self.beta_a * imitation, {"imitation_loss": float(imitation)}

@@ -1,0 +1,164 @@
+"""TD3, and DDPG as its special case (one critic, no delay, no target smoothing).
+
+Read top to bottom: the networks and their targets, acting with Gaussian noise, and one
+update: critic regression on ``r + gamma (1 - terminated) V'(s')``, then (every
+``policy_delay`` updates) the actor ascending ``Q(s, mu(s))`` and Polyak averaging of the
+targets. :mod:`advice_gym.algorithms.lea` overrides two hooks of the update:
+:meth:`TD3.next_state_value` (LEA-V) and :meth:`TD3.actor_loss` (LEA-P).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from advice_gym.algorithms.common.buffer import Batch
+from advice_gym.algorithms.common.config import AgentConfig
+from advice_gym.algorithms.common.networks import Actor, Critic
+
+__all__ = ["TD3", "TrainingDivergedError"]
+
+
+class TrainingDivergedError(RuntimeError):
+    """A loss became NaN or infinite."""
+
+
+class TD3:
+    """The learner. ``config.algorithm == "ddpg"`` gives DDPG.
+
+    Args:
+        obs_size: flattened observation size.
+        action_space: the env's ``Box`` action space.
+        config: hyperparameters.
+        device: torch device.
+    """
+
+    def __init__(
+        self, obs_size: int, action_space: spaces.Box, config: AgentConfig, device: str = "cpu"
+    ) -> None:
+        self.config = config
+        self.device = torch.device(device)
+        self.td3 = config.algorithm == "td3"
+        self.act_size = int(np.prod(action_space.shape))
+        self.low = action_space.low.reshape(-1).astype(np.float32)
+        self.high = action_space.high.reshape(-1).astype(np.float32)
+        self.actor = Actor(obs_size, action_space, config.hidden_sizes).to(self.device)
+        self.critic = Critic(obs_size, self.act_size, config.hidden_sizes,
+                             n=2 if self.td3 else 1).to(self.device)
+        self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.actor_lr)
+        self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=config.critic_lr)
+        self.updates = 0
+        self._scale = torch.as_tensor((self.high - self.low) / 2, device=self.device)
+        self._low_t = torch.as_tensor(self.low, device=self.device)
+        self._high_t = torch.as_tensor(self.high, device=self.device)
+
+    # ------------------------------------------------------------------ acting
+    def tensor(self, array: NDArray[Any]) -> torch.Tensor:
+        """A float32 tensor on the agent's device."""
+        return torch.as_tensor(np.asarray(array, dtype=np.float32), device=self.device)
+
+    @torch.no_grad()
+    def act(self, obs: NDArray[Any], rng: np.random.Generator | None = None) -> NDArray[np.float32]:
+        """``mu(s)``, plus Gaussian exploration noise when ``rng`` is given, clipped."""
+        action = self.actor(self.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        if rng is not None and self.config.exploration_noise > 0:
+            noise = rng.normal(0.0, self.config.exploration_noise, self.act_size)
+            action = action + noise.astype(np.float32) * (self.high - self.low) / 2
+        return np.clip(action, self.low, self.high).astype(np.float32)
+
+    @torch.no_grad()
+    def candidate_values(
+        self, obs: torch.Tensor, candidates: torch.Tensor, which: str = "online"
+    ) -> torch.Tensor:
+        """``Q_1(s, a)`` of every candidate: obs ``(B, O)``, candidates ``(B, M, A)`` -> ``(B, M)``."""
+        critic = self.critic if which == "online" else self.critic_target
+        batch, m, _ = candidates.shape
+        repeated = obs[:, None, :].expand(batch, m, obs.shape[-1]).reshape(batch * m, -1)
+        return critic(repeated, candidates.reshape(batch * m, -1))[0].reshape(batch, m)
+
+    # ------------------------------------------------------------------ learning hooks
+    def target_action(self, next_obs: torch.Tensor) -> torch.Tensor:
+        """``mu'(s')``, with TD3's clipped smoothing noise."""
+        next_action = self.actor_target(next_obs)
+        if self.td3 and self.config.target_policy_noise > 0:
+            noise = torch.randn_like(next_action) * self.config.target_policy_noise
+            noise = noise.clamp(-self.config.target_noise_clip, self.config.target_noise_clip)
+            next_action = torch.max(torch.min(next_action + noise * self._scale, self._high_t),
+                                    self._low_t)
+        return next_action
+
+    def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
+        """``V'(s')`` for the Bellman target: ``min_i Q'_i(s', mu'(s'))``."""
+        return self.critic_target(next_obs, self.target_action(next_obs)).min(dim=0).values
+
+    def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
+        """DDPG's policy loss ``-Q_1(s, mu(s))`` (eq. 1), averaged over the batch."""
+        return -self.critic(obs, self.actor(obs))[0].mean(), {}
+
+    # ------------------------------------------------------------------ one update
+    def update(self, batch: Batch) -> dict[str, float]:
+        """One gradient step on the critic, and on the actor every ``policy_delay`` steps."""
+        obs, actions = self.tensor(batch.obs), self.tensor(batch.actions)
+        rewards, terminated = self.tensor(batch.rewards), self.tensor(batch.terminated)
+        next_obs = self.tensor(batch.next_obs)
+        with torch.no_grad():
+            target = rewards + self.config.gamma * (1.0 - terminated) * self.next_state_value(
+                batch, next_obs
+            )
+        q = self.critic(obs, actions)
+        critic_loss = ((q - target[None]) ** 2).mean(dim=1).sum()
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+        metrics = {"critic_loss": float(critic_loss), "q_mean": float(q[0].mean())}
+
+        self.updates += 1
+        delay = self.config.policy_delay if self.td3 else 1
+        if self.updates % delay == 0:
+            actor_loss, extra = self.actor_loss(batch, obs)
+            self.actor_optimizer.zero_grad(set_to_none=True)
+            actor_loss.backward()
+            self.actor_optimizer.step()
+            metrics["actor_loss"] = float(actor_loss)
+            metrics.update(extra)
+            self._polyak(self.actor, self.actor_target)
+            self._polyak(self.critic, self.critic_target)
+        for name, value in metrics.items():
+            if not np.isfinite(value):
+                raise TrainingDivergedError(
+                    f"{name} became {value} at update {self.updates}; stopping (the last "
+                    "checkpoint is kept)"
+                )
+        return metrics
+
+    @torch.no_grad()
+    def _polyak(self, net: torch.nn.Module, target: torch.nn.Module) -> None:
+        tau = self.config.tau
+        for p, tp in zip(net.parameters(), target.parameters(), strict=True):
+            tp.mul_(1.0 - tau).add_(p, alpha=tau)
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_dict(self) -> dict[str, Any]:
+        """Networks, targets, optimisers and the update counter."""
+        return {
+            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "actor_target": self.actor_target.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+            "updates": self.updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`state_dict`."""
+        for name in ("actor", "critic", "actor_target", "critic_target", "actor_optimizer",
+                     "critic_optimizer"):
+            getattr(self, name).load_state_dict(state[name])
+        self.updates = int(state["updates"])

@@ -1,0 +1,317 @@
+"""The training loop: DDPG/TD3, fine-tuning, LEA-V and LEA-P on a GuidedEnv.
+
+The loop consumes :class:`~advice_gym.GuidedEnv` exactly as any other agent would: it reads
+``info["advice"]``, commits to an advisor through :meth:`GuidedEnv.commit`, and stores the
+executed action ``info["executed_action"]``.
+
+Reproducibility and resuming: every episode starts with ``reset(seed=...)`` derived from the
+run's seed and the episode index, so the state of a run between episodes is the agent, the
+buffer, the random generators and the counters. Checkpoints are written there (atomically),
+and a resumed run continues exactly as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from advice_gym.advisors.base import Advisor
+from advice_gym.advisors.mlp import MLPAdvisor
+from advice_gym.advisors.native import save_actor
+from advice_gym.algorithms.common.buffer import ReplayBuffer
+from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
+from advice_gym.algorithms.common.config import TrainConfig
+from advice_gym.algorithms.common.logging import MetricsLogger
+from advice_gym.algorithms.lea import LEAP, LEAV, select_advice
+from advice_gym.algorithms.td3 import TD3
+from advice_gym.guided_env import AGENT, GuidedEnv
+
+__all__ = ["Trainer", "TrainResult", "make_env", "evaluate"]
+
+
+def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
+    """``gym.make`` with dm_control registered and ``Dict`` observations flattened."""
+    if env_id.startswith("dm_control/"):
+        import shimmy
+
+        gym.register_envs(shimmy)
+    env = gym.make(env_id, **kwargs)
+    if isinstance(env.observation_space, gym.spaces.Dict):
+        env = gym.wrappers.FlattenObservation(env)
+    return env
+
+
+def _seed(*parts: int) -> int:
+    return int(np.random.SeedSequence(list(parts)).generate_state(1)[0])
+
+
+def evaluate(agent: TD3, env: gym.Env[Any, Any], episodes: int, seed: int) -> list[float]:
+    """Returns of the student alone: deterministic ``mu(s)``, no advisors, no noise."""
+    returns = []
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=_seed(seed, episode))
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+    return returns
+
+
+@dataclass
+class TrainResult:
+    """What a run produced."""
+
+    out_dir: Path
+    metrics_csv: Path
+    checkpoint: Path
+    student: Path
+    final_return: float
+    steps: int
+
+
+class Trainer:
+    """Train a student on ``config.env_id``, with the advisors for LEA-V / LEA-P / fine-tuning.
+
+    Args:
+        config: the run's configuration.
+        advisors: the advisor library (loaded advisors; see ``adapters.loading``).
+        env_factory: builds the training and evaluation envs (default: :func:`make_env`).
+    """
+
+    def __init__(
+        self,
+        config: TrainConfig,
+        advisors: Sequence[Advisor] = (),
+        env_factory: Callable[[], gym.Env[Any, Any]] | None = None,
+    ) -> None:
+        self.config = config
+        method = config.advice.method
+        if method in ("lea-v", "lea-p", "finetune") and not advisors:
+            raise ValueError(f"advice.method {method!r} needs at least one advisor")
+        self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
+        base = self.factory()
+        if not isinstance(base.action_space, gym.spaces.Box):
+            raise ValueError(f"{config.env_id} has a {type(base.action_space).__name__} action "
+                             "space; the trainer needs a Box")
+        self.uses_advice = method in ("lea-v", "lea-p")
+        self.env: gym.Env[Any, Any] = base
+        if self.uses_advice:
+            self.env = GuidedEnv(base, advisors, commitment=config.advice.commitment,
+                                 random_advisor=config.advice.random_advisor)
+        self.eval_env = self.factory()
+        self.names = list(self.env.advisor_names) if self.uses_advice else []
+        obs_size = int(np.prod(base.observation_space.shape))
+        space = base.action_space
+        agent_cls = {"lea-v": LEAV, "lea-p": LEAP}.get(method, TD3)
+        kwargs = (
+            {"beta_a": config.advice.beta_a, "selection_critic": config.advice.selection_critic}
+            if method == "lea-p" else {}
+        )
+        torch.manual_seed(config.seed)
+        self.agent: TD3 = agent_cls(obs_size, space, config.agent, config.device, **kwargs)
+        if method == "finetune":
+            self._initialise_from(advisors, config.advice.finetune_from or "")
+        k = len(self.names)
+        self.buffer = ReplayBuffer(
+            config.agent.buffer_size, obs_size, int(np.prod(space.shape)), num_advisors=k,
+            store_advice=method == "lea-p", store_next_advice=method == "lea-v",
+        )
+        self.rng = np.random.default_rng(config.seed)
+        self.out_dir = Path(config.out_dir)
+        self.checkpoint_path = self.out_dir / "checkpoint.pt"
+        self.step = 0
+        self.episode = 0
+        self.evaluations = 0
+        self.next_checkpoint = config.checkpoint_every
+        self.window = np.zeros(k + 1, dtype=np.int64)  # who acted since the last evaluation
+        self.rows: list[dict[str, Any]] = []
+        self.last_return = float("nan")
+
+    def _initialise_from(self, advisors: Sequence[Advisor], name: str) -> None:
+        chosen = [a for a in advisors if a.name == name]
+        if not chosen:
+            raise ValueError(f"finetune_from={name!r}: no such advisor in "
+                             f"{[a.name for a in advisors]}")
+        if not isinstance(chosen[0], MLPAdvisor):
+            raise ValueError(f"finetune_from={name!r}: fine-tuning needs an MLP advisor")
+        self.agent.actor.load_advisor(chosen[0])
+        self.agent.actor_target.load_state_dict(self.agent.actor.state_dict())
+
+    # ------------------------------------------------------------------ checkpoints
+    def _state(self) -> dict[str, Any]:
+        return {
+            "agent": self.agent.state_dict(), "buffer": self.buffer.state_dict(),
+            "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
+            "counters": {"step": self.step, "episode": self.episode,
+                         "evaluations": self.evaluations, "next_checkpoint": self.next_checkpoint,
+                         "last_return": self.last_return},
+            "window": self.window.copy(), "rows": self.rows, "config": self.config.model_dump(
+                mode="json"),
+        }
+
+    def _restore(self, state: dict[str, Any]) -> None:
+        if state["config"] != self.config.model_dump(mode="json"):
+            raise ValueError(f"{self.checkpoint_path} was written by a run with another "
+                             "configuration; use another out_dir or delete it")
+        self.agent.load_state_dict(state["agent"])
+        self.buffer.load_state_dict(to_numpy(state["buffer"]))
+        self.rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        counters = state["counters"]
+        self.step, self.episode = int(counters["step"]), int(counters["episode"])
+        self.evaluations = int(counters["evaluations"])
+        self.next_checkpoint = int(counters["next_checkpoint"])
+        self.last_return = float(counters["last_return"])
+        self.window = np.asarray(state["window"]).astype(np.int64)
+        self.rows = [dict(r) for r in state["rows"]]
+
+    # ------------------------------------------------------------------ the loop
+    def run(self, *, resume: bool = True, stop_after_steps: int | None = None) -> TrainResult:
+        """Train for ``config.total_steps`` environment steps.
+
+        Args:
+            resume: continue from ``out_dir/checkpoint.pt`` if there is one.
+            stop_after_steps: stop early after this many steps *without* a checkpoint, as a
+                crash would (for tests of resuming).
+        """
+        cfg = self.config
+        torch.set_num_threads(cfg.threads)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        if resume and self.checkpoint_path.exists():
+            self._restore(load_checkpoint(self.checkpoint_path))
+        logger = MetricsLogger(self.out_dir, self.rows, tensorboard=cfg.tensorboard,
+                               purge_step=self.step or None)
+        progress = _progress(cfg.total_steps, self.step, enabled=cfg.progress)
+        try:
+            self._loop(logger, progress, stop_after_steps)
+        finally:
+            progress.close()
+            logger.close()
+        return self._result()
+
+    def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> None:
+        cfg, agent_cfg, advice_cfg = self.config, self.config.agent, self.config.advice
+        k = len(self.names)
+        obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
+        started, started_step = time.perf_counter(), self.step
+        metrics: dict[str, float] = {}
+        while self.step < cfg.total_steps:
+            if stop_after is not None and self.step >= stop_after:
+                return
+            action = self._choose(obs, info, k)
+            next_obs, reward, terminated, truncated, next_info = self.env.step(action)
+            executed = next_info.get("executed_action", action)
+            acted = int(next_info.get("acted_by", AGENT))
+            self.window[acted] += 1  # AGENT (-1) is the last slot: the student
+            self.buffer.add(
+                obs, executed, float(reward), next_obs, bool(terminated),
+                advice=(info["advice"], info["advice_valid"]) if self.uses_advice else None,
+                next_advice=(next_info["advice"], next_info["advice_valid"])
+                if self.uses_advice else None,
+            )
+            self.step += 1
+            if self.step > agent_cfg.warmup_steps and len(self.buffer) >= agent_cfg.batch_size:
+                for _ in range(agent_cfg.updates_per_step):
+                    metrics = self.agent.update(self.buffer.sample(agent_cfg.batch_size, self.rng))
+            obs, info = next_obs, next_info
+            if self.step % cfg.eval_every == 0 or self.step == cfg.total_steps:
+                rate = (self.step - started_step) / max(time.perf_counter() - started, 1e-9)
+                self._evaluate(logger, metrics, rate)
+            if terminated or truncated:
+                self.episode += 1
+                if self.step >= self.next_checkpoint:
+                    self.next_checkpoint = self.step + cfg.checkpoint_every
+                    save_checkpoint(self.checkpoint_path, self._state())
+                obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
+            if self.step % 100 == 0 or self.step == cfg.total_steps:
+                progress.update(self.step - progress.n)
+                rate = (self.step - started_step) / max(time.perf_counter() - started, 1e-9)
+                progress.set_postfix(steps_per_s=f"{rate:.0f}", eval=f"{self.last_return:.1f}")
+        save_checkpoint(self.checkpoint_path, self._state())
+
+    def _choose(self, obs: np.ndarray, info: dict[str, Any], k: int) -> np.ndarray:
+        """The agent's action; with LEA, maybe commit to the advisor that eq. 5 prefers."""
+        cfg, advice_cfg = self.config.agent, self.config.advice
+        space = self.env.action_space
+        if self.step < cfg.warmup_steps:
+            return self.rng.uniform(space.low, space.high).astype(np.float32)
+        if self.uses_advice and self.env.committed_advisor is not None:
+            return np.zeros(space.shape, np.float32)  # the wrapper executes the advisor's action
+        if advice_cfg.epsilon > 0 and self.rng.random() < advice_cfg.epsilon:
+            return self.rng.uniform(space.low, space.high).astype(np.float32)
+        if self.uses_advice and self.rng.random() < advice_cfg.reuse_prob:
+            which = advice_cfg.selection_critic
+            with torch.no_grad():
+                actor = self.agent.actor if which == "online" else self.agent.actor_target
+                student = actor(self.agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+            best = select_advice(self.agent, obs, info["advice"], info["advice_valid"], student,
+                                 which)
+            if best < k:
+                self.env.commit(best)
+                return np.zeros(space.shape, np.float32)
+        return self.agent.act(obs, self.rng)
+
+    def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
+        cfg = self.config
+        returns = evaluate(self.agent, self.eval_env, cfg.eval_episodes,
+                           _seed(cfg.seed, 10**6 + self.evaluations))
+        self.evaluations += 1
+        self.last_return = float(np.mean(returns))
+        window = self.window / max(int(self.window.sum()), 1)
+        row: dict[str, Any] = {
+            "step": self.step, "episodes": self.episode, "eval_return": self.last_return,
+            "eval_return_std": float(np.std(returns)), "steps_per_s": round(rate, 1),
+        }
+        row.update({key: round(value, 6) for key, value in metrics.items()})
+        for name, share in zip([*self.names, "student"], window, strict=True):
+            row[f"acted_{name}"] = round(float(share), 4)
+        logger.log(row)
+        self.rows = logger.rows
+        self.window[:] = 0
+
+    def _result(self) -> TrainResult:
+        base = self.env.unwrapped.spec.id if self.env.unwrapped.spec else self.config.env_id
+        student = save_actor(
+            self.out_dir / "student.safetensors",
+            self.agent.actor.to_advisor(f"student-{self.config.advice.method}"),
+            observation_space=self.eval_env.observation_space,
+            action_space=self.eval_env.action_space, source_task=base,
+            training_steps=self.step, measured_return=self.last_return,
+            extra={"method": self.config.advice.method, "seed": self.config.seed},
+        )
+        return TrainResult(self.out_dir, self.out_dir / "metrics.csv", self.checkpoint_path,
+                           student, self.last_return, self.step)
+
+
+def _progress(total: int, initial: int, *, enabled: bool) -> Any:
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - depends on the installation
+        enabled = False
+        tqdm = None
+    if not enabled or tqdm is None:
+        return _NoProgress(initial)
+    return tqdm(total=total, initial=initial, unit="step", dynamic_ncols=True)
+
+
+class _NoProgress:
+    def __init__(self, initial: int) -> None:
+        self.n = initial
+
+    def update(self, n: int) -> None:
+        self.n += n
+
+    def set_postfix(self, **_: Any) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
