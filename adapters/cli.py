@@ -23,6 +23,60 @@ def _tasks(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_value(text: str) -> object:
+    import yaml
+
+    return yaml.safe_load(text)
+
+
+def _train(args: argparse.Namespace) -> int:
+    from adapters.loading import load_advisor
+    from advice_gym.algorithms import ConfigError, Trainer, load_config, make_env
+    from advice_gym.algorithms.common.config import AdvisorSpec
+
+    overrides: dict[str, object] = {}
+    for item in args.set or []:
+        if "=" not in item:
+            print(f"--set expects key=value, got {item!r}", file=sys.stderr)
+            return 2
+        key, value = item.split("=", 1)
+        overrides[key.strip()] = _parse_value(value)
+    for flag, key in (
+        ("env_id", "env_id"),
+        ("method", "advice.method"),
+        ("steps", "total_steps"),
+        ("seed", "seed"),
+        ("out", "out_dir"),
+    ):
+        if getattr(args, flag) is not None:
+            overrides[key] = getattr(args, flag)
+    if args.quiet:
+        overrides["progress"] = False
+    try:
+        config = load_config(args.config, overrides)
+    except ConfigError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    specs = list(config.advice.advisors)
+    for text in args.advisor or []:
+        path, _, fmt = text.partition(":")
+        specs.append(AdvisorSpec(path=path, format=fmt or "native"))
+    probe = make_env(config.env_id, **config.env_kwargs)
+    advisors = [load_advisor(s, probe.observation_space, probe.action_space) for s in specs]
+    if args.zoo:
+        from advice_gym.zoo import load_zoo
+
+        advisors += load_zoo(args.zoo)
+    result = Trainer(config, advisors).run(resume=not args.restart)
+    print(f"final evaluation return: {result.final_return:.1f} after {result.steps} steps")
+    print(f"metrics:    {result.metrics_csv}")
+    print(f"checkpoint: {result.checkpoint}")
+    print(f"student:    {result.student} (load with advice_gym.load_actor)")
+    if config.tensorboard:
+        print(f"tensorboard: tensorboard --logdir {result.out_dir / 'tensorboard'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``advice-gym``."""
     parser = argparse.ArgumentParser(
@@ -37,6 +91,30 @@ def build_parser() -> argparse.ArgumentParser:
         help="only the original suite, or only the extra tasks",
     )
     tasks.set_defaults(handler=_tasks)
+
+    train = commands.add_parser("train", help="train DDPG/TD3, LEA-V, LEA-P or fine-tuning")
+    train.add_argument("--config", type=str, help="a YAML configuration file")
+    train.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a configuration value, e.g. --set agent.batch_size=128",
+    )
+    train.add_argument("--env-id", help="the target task")
+    train.add_argument("--method", choices=["none", "lea-v", "lea-p", "finetune"])
+    train.add_argument("--steps", type=int, help="total environment steps")
+    train.add_argument("--seed", type=int)
+    train.add_argument("--out", help="output folder")
+    train.add_argument(
+        "--advisor",
+        action="append",
+        metavar="PATH[:FORMAT]",
+        help="an advisor file (format native, sb3, onnx or torchrl)",
+    )
+    train.add_argument("--zoo", metavar="TARGET", help="add the shipped advisors, e.g. Hopper")
+    train.add_argument("--restart", action="store_true", help="ignore an existing checkpoint")
+    train.add_argument("--quiet", action="store_true", help="no progress bar")
+    train.set_defaults(handler=_train)
     return parser
 
 

@@ -79,10 +79,23 @@ def onnx_advisors(count: int, folder: str) -> list | None:
     out = []
     for k, advisor in enumerate(modules):
         path = os.path.join(folder, f"advisor{k}.onnx")
-        torch.onnx.export(advisor._module, torch.zeros(1, 11), path, input_names=["input"],
-                          dynamic_axes={"input": {0: "batch"}}, opset_version=17, dynamo=False)
-        out.append(OnnxAdvisor(path, observation_space=env.observation_space,
-                               action_space=env.action_space, name=f"o{k}"))
+        torch.onnx.export(
+            advisor._module,
+            torch.zeros(1, 11),
+            path,
+            input_names=["input"],
+            dynamic_axes={"input": {0: "batch"}},
+            opset_version=17,
+            dynamo=False,
+        )
+        out.append(
+            OnnxAdvisor(
+                path,
+                observation_space=env.observation_space,
+                action_space=env.action_space,
+                name=f"o{k}",
+            )
+        )
     return out
 
 

@@ -33,7 +33,7 @@ def best_candidates(
     student: torch.Tensor,
     which: str,
 ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Argmax over ``advice (B, K, A) ∪ {student (B, A)}`` of ``Q(s, ·)``.
+    """Argmax over ``advice (B, K, A) | {student (B, A)}`` of ``Q(s, ·)``.
 
     Returns:
         ``(index, action)``: ``index`` in ``[0, K]`` (``K`` is the student), ``action (B, A)``.
@@ -70,7 +70,7 @@ class LEAV(TD3):
     """LEA-V: the Bellman target maximises over the stored next-state advice (eq. 6)."""
 
     def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
-        """``max over advice(s') ∪ {mu'(s')}`` of ``min_i Q'_i(s', a)``."""
+        """``max over advice(s') | {mu'(s')}`` of ``min_i Q'_i(s', a)``."""
         if batch.next_advice is None or batch.next_advice_valid is None:
             raise ValueError("LEA-V needs the next-state advice stored with each transition")
         student = self.target_action(next_obs)
@@ -78,8 +78,9 @@ class LEAV(TD3):
         candidates = torch.cat([advice, student[:, None, :]], dim=1)
         batch_size, m, _ = candidates.shape
         repeated = next_obs[:, None, :].expand(batch_size, m, next_obs.shape[-1])
-        values = self.critic_target(repeated.reshape(batch_size * m, -1),
-                                    candidates.reshape(batch_size * m, -1))
+        values = self.critic_target(
+            repeated.reshape(batch_size * m, -1), candidates.reshape(batch_size * m, -1)
+        )
         values = values.min(dim=0).values.reshape(batch_size, m)
         valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
         mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
@@ -95,8 +96,9 @@ class LEAP(TD3):
         *args, **kwargs: as :class:`~advice_gym.algorithms.td3.TD3`.
     """
 
-    def __init__(self, *args: object, beta_a: float = 1.0, selection_critic: str = "online",
-                 **kwargs: object) -> None:
+    def __init__(
+        self, *args: object, beta_a: float = 1.0, selection_critic: str = "online", **kwargs: object
+    ) -> None:
         super().__init__(*args, **kwargs)  # type: ignore[arg-type]
         self.beta_a = beta_a
         self.selection_critic = selection_critic
@@ -106,8 +108,11 @@ class LEAP(TD3):
         if batch.advice is None or batch.advice_valid is None:
             raise ValueError("LEA-P needs the advice at s stored with each transition")
         _, best = best_candidates(
-            self, obs, self.tensor(batch.advice),
-            torch.as_tensor(batch.advice_valid, device=self.device), mu.detach(),
+            self,
+            obs,
+            self.tensor(batch.advice),
+            torch.as_tensor(batch.advice_valid, device=self.device),
+            mu.detach(),
             self.selection_critic,
         )
         return ((mu - best) ** 2).sum(dim=1).mean()

@@ -24,6 +24,15 @@ from advice_gym.algorithms.common.networks import Actor, Critic
 __all__ = ["TD3", "TrainingDivergedError"]
 
 
+def _adam(params: Any, lr: float) -> torch.optim.Optimizer:
+    """Adam with the fused (one kernel for all parameters) implementation where available."""
+    params = list(params)
+    try:
+        return torch.optim.Adam(params, lr=lr, fused=True)
+    except (RuntimeError, TypeError):  # pragma: no cover - older torch on this device
+        return torch.optim.Adam(params, lr=lr, foreach=True)
+
+
 class TrainingDivergedError(RuntimeError):
     """A loss became NaN or infinite."""
 
@@ -48,12 +57,13 @@ class TD3:
         self.low = action_space.low.reshape(-1).astype(np.float32)
         self.high = action_space.high.reshape(-1).astype(np.float32)
         self.actor = Actor(obs_size, action_space, config.hidden_sizes).to(self.device)
-        self.critic = Critic(obs_size, self.act_size, config.hidden_sizes,
-                             n=2 if self.td3 else 1).to(self.device)
+        self.critic = Critic(
+            obs_size, self.act_size, config.hidden_sizes, n=2 if self.td3 else 1
+        ).to(self.device)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=config.actor_lr)
-        self.critic_optimizer = torch.optim.Adam(self.critic.parameters(), lr=config.critic_lr)
+        self.actor_optimizer = _adam(self.actor.parameters(), config.actor_lr)
+        self.critic_optimizer = _adam(self.critic.parameters(), config.critic_lr)
         self.updates = 0
         self._scale = torch.as_tensor((self.high - self.low) / 2, device=self.device)
         self._low_t = torch.as_tensor(self.low, device=self.device)
@@ -77,7 +87,7 @@ class TD3:
     def candidate_values(
         self, obs: torch.Tensor, candidates: torch.Tensor, which: str = "online"
     ) -> torch.Tensor:
-        """``Q_1(s, a)`` of every candidate: obs ``(B, O)``, candidates ``(B, M, A)`` -> ``(B, M)``."""
+        """``Q_1(s, a)`` per candidate: obs ``(B, O)``, candidates ``(B, M, A)`` -> ``(B, M)``."""
         critic = self.critic if which == "online" else self.critic_target
         batch, m, _ = candidates.shape
         repeated = obs[:, None, :].expand(batch, m, obs.shape[-1]).reshape(batch * m, -1)
@@ -90,8 +100,9 @@ class TD3:
         if self.td3 and self.config.target_policy_noise > 0:
             noise = torch.randn_like(next_action) * self.config.target_policy_noise
             noise = noise.clamp(-self.config.target_noise_clip, self.config.target_noise_clip)
-            next_action = torch.max(torch.min(next_action + noise * self._scale, self._high_t),
-                                    self._low_t)
+            next_action = torch.max(
+                torch.min(next_action + noise * self._scale, self._high_t), self._low_t
+            )
         return next_action
 
     def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
@@ -117,14 +128,18 @@ class TD3:
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optimizer.step()
-        metrics = {"critic_loss": float(critic_loss), "q_mean": float(q[0].mean())}
+        metrics = {"critic_loss": float(critic_loss), "q_mean": float(q[0].detach().mean())}
 
         self.updates += 1
         delay = self.config.policy_delay if self.td3 else 1
         if self.updates % delay == 0:
-            actor_loss, extra = self.actor_loss(batch, obs)
-            self.actor_optimizer.zero_grad(set_to_none=True)
-            actor_loss.backward()
+            self.critic.requires_grad_(False)  # the actor's loss needs no critic gradients
+            try:
+                actor_loss, extra = self.actor_loss(batch, obs)
+                self.actor_optimizer.zero_grad(set_to_none=True)
+                actor_loss.backward()
+            finally:
+                self.critic.requires_grad_(True)
             self.actor_optimizer.step()
             metrics["actor_loss"] = float(actor_loss)
             metrics.update(extra)
@@ -140,15 +155,15 @@ class TD3:
 
     @torch.no_grad()
     def _polyak(self, net: torch.nn.Module, target: torch.nn.Module) -> None:
-        tau = self.config.tau
-        for p, tp in zip(net.parameters(), target.parameters(), strict=True):
-            tp.mul_(1.0 - tau).add_(p, alpha=tau)
+        """``target <- (1 - tau) target + tau net``, all parameters in one fused call."""
+        torch._foreach_lerp_(list(target.parameters()), list(net.parameters()), self.config.tau)
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
         """Networks, targets, optimisers and the update counter."""
         return {
-            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
             "actor_target": self.actor_target.state_dict(),
             "critic_target": self.critic_target.state_dict(),
             "actor_optimizer": self.actor_optimizer.state_dict(),
@@ -158,7 +173,13 @@ class TD3:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore :meth:`state_dict`."""
-        for name in ("actor", "critic", "actor_target", "critic_target", "actor_optimizer",
-                     "critic_optimizer"):
+        for name in (
+            "actor",
+            "critic",
+            "actor_target",
+            "critic_target",
+            "actor_optimizer",
+            "critic_optimizer",
+        ):
             getattr(self, name).load_state_dict(state[name])
         self.updates = int(state["updates"])

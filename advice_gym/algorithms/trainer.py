@@ -100,13 +100,19 @@ class Trainer:
         self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
         base = self.factory()
         if not isinstance(base.action_space, gym.spaces.Box):
-            raise ValueError(f"{config.env_id} has a {type(base.action_space).__name__} action "
-                             "space; the trainer needs a Box")
+            raise ValueError(
+                f"{config.env_id} has a {type(base.action_space).__name__} action "
+                "space; the trainer needs a Box"
+            )
         self.uses_advice = method in ("lea-v", "lea-p")
         self.env: gym.Env[Any, Any] = base
         if self.uses_advice:
-            self.env = GuidedEnv(base, advisors, commitment=config.advice.commitment,
-                                 random_advisor=config.advice.random_advisor)
+            self.env = GuidedEnv(
+                base,
+                advisors,
+                commitment=config.advice.commitment,
+                random_advisor=config.advice.random_advisor,
+            )
         self.eval_env = self.factory()
         self.names = list(self.env.advisor_names) if self.uses_advice else []
         obs_size = int(np.prod(base.observation_space.shape))
@@ -114,7 +120,8 @@ class Trainer:
         agent_cls = {"lea-v": LEAV, "lea-p": LEAP}.get(method, TD3)
         kwargs = (
             {"beta_a": config.advice.beta_a, "selection_critic": config.advice.selection_critic}
-            if method == "lea-p" else {}
+            if method == "lea-p"
+            else {}
         )
         torch.manual_seed(config.seed)
         self.agent: TD3 = agent_cls(obs_size, space, config.agent, config.device, **kwargs)
@@ -122,8 +129,12 @@ class Trainer:
             self._initialise_from(advisors, config.advice.finetune_from or "")
         k = len(self.names)
         self.buffer = ReplayBuffer(
-            config.agent.buffer_size, obs_size, int(np.prod(space.shape)), num_advisors=k,
-            store_advice=method == "lea-p", store_next_advice=method == "lea-v",
+            config.agent.buffer_size,
+            obs_size,
+            int(np.prod(space.shape)),
+            num_advisors=k,
+            store_advice=method == "lea-p",
+            store_next_advice=method == "lea-v",
         )
         self.rng = np.random.default_rng(config.seed)
         self.out_dir = Path(config.out_dir)
@@ -139,8 +150,9 @@ class Trainer:
     def _initialise_from(self, advisors: Sequence[Advisor], name: str) -> None:
         chosen = [a for a in advisors if a.name == name]
         if not chosen:
-            raise ValueError(f"finetune_from={name!r}: no such advisor in "
-                             f"{[a.name for a in advisors]}")
+            raise ValueError(
+                f"finetune_from={name!r}: no such advisor in {[a.name for a in advisors]}"
+            )
         if not isinstance(chosen[0], MLPAdvisor):
             raise ValueError(f"finetune_from={name!r}: fine-tuning needs an MLP advisor")
         self.agent.actor.load_advisor(chosen[0])
@@ -149,19 +161,28 @@ class Trainer:
     # ------------------------------------------------------------------ checkpoints
     def _state(self) -> dict[str, Any]:
         return {
-            "agent": self.agent.state_dict(), "buffer": self.buffer.state_dict(),
-            "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
-            "counters": {"step": self.step, "episode": self.episode,
-                         "evaluations": self.evaluations, "next_checkpoint": self.next_checkpoint,
-                         "last_return": self.last_return},
-            "window": self.window.copy(), "rows": self.rows, "config": self.config.model_dump(
-                mode="json"),
+            "agent": self.agent.state_dict(),
+            "buffer": self.buffer.state_dict(),
+            "rng": self.rng.bit_generator.state,
+            "torch_rng": torch.get_rng_state(),
+            "counters": {
+                "step": self.step,
+                "episode": self.episode,
+                "evaluations": self.evaluations,
+                "next_checkpoint": self.next_checkpoint,
+                "last_return": self.last_return,
+            },
+            "window": self.window.copy(),
+            "rows": self.rows,
+            "config": self.config.model_dump(mode="json"),
         }
 
     def _restore(self, state: dict[str, Any]) -> None:
         if state["config"] != self.config.model_dump(mode="json"):
-            raise ValueError(f"{self.checkpoint_path} was written by a run with another "
-                             "configuration; use another out_dir or delete it")
+            raise ValueError(
+                f"{self.checkpoint_path} was written by a run with another "
+                "configuration; use another out_dir or delete it"
+            )
         self.agent.load_state_dict(state["agent"])
         self.buffer.load_state_dict(to_numpy(state["buffer"]))
         self.rng.bit_generator.state = state["rng"]
@@ -188,8 +209,9 @@ class Trainer:
         self.out_dir.mkdir(parents=True, exist_ok=True)
         if resume and self.checkpoint_path.exists():
             self._restore(load_checkpoint(self.checkpoint_path))
-        logger = MetricsLogger(self.out_dir, self.rows, tensorboard=cfg.tensorboard,
-                               purge_step=self.step or None)
+        logger = MetricsLogger(
+            self.out_dir, self.rows, tensorboard=cfg.tensorboard, purge_step=self.step or None
+        )
         progress = _progress(cfg.total_steps, self.step, enabled=cfg.progress)
         try:
             self._loop(logger, progress, stop_after_steps)
@@ -199,7 +221,7 @@ class Trainer:
         return self._result()
 
     def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> None:
-        cfg, agent_cfg, advice_cfg = self.config, self.config.agent, self.config.advice
+        cfg, agent_cfg = self.config, self.config.agent
         k = len(self.names)
         obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
         started, started_step = time.perf_counter(), self.step
@@ -213,10 +235,15 @@ class Trainer:
             acted = int(next_info.get("acted_by", AGENT))
             self.window[acted] += 1  # AGENT (-1) is the last slot: the student
             self.buffer.add(
-                obs, executed, float(reward), next_obs, bool(terminated),
+                obs,
+                executed,
+                float(reward),
+                next_obs,
+                bool(terminated),
                 advice=(info["advice"], info["advice_valid"]) if self.uses_advice else None,
                 next_advice=(next_info["advice"], next_info["advice_valid"])
-                if self.uses_advice else None,
+                if self.uses_advice
+                else None,
             )
             self.step += 1
             if self.step > agent_cfg.warmup_steps and len(self.buffer) >= agent_cfg.batch_size:
@@ -253,8 +280,9 @@ class Trainer:
             with torch.no_grad():
                 actor = self.agent.actor if which == "online" else self.agent.actor_target
                 student = actor(self.agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
-            best = select_advice(self.agent, obs, info["advice"], info["advice_valid"], student,
-                                 which)
+            best = select_advice(
+                self.agent, obs, info["advice"], info["advice_valid"], student, which
+            )
             if best < k:
                 self.env.commit(best)
                 return np.zeros(space.shape, np.float32)
@@ -262,14 +290,18 @@ class Trainer:
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         cfg = self.config
-        returns = evaluate(self.agent, self.eval_env, cfg.eval_episodes,
-                           _seed(cfg.seed, 10**6 + self.evaluations))
+        returns = evaluate(
+            self.agent, self.eval_env, cfg.eval_episodes, _seed(cfg.seed, 10**6 + self.evaluations)
+        )
         self.evaluations += 1
         self.last_return = float(np.mean(returns))
         window = self.window / max(int(self.window.sum()), 1)
         row: dict[str, Any] = {
-            "step": self.step, "episodes": self.episode, "eval_return": self.last_return,
-            "eval_return_std": float(np.std(returns)), "steps_per_s": round(rate, 1),
+            "step": self.step,
+            "episodes": self.episode,
+            "eval_return": self.last_return,
+            "eval_return_std": float(np.std(returns)),
+            "steps_per_s": round(rate, 1),
         }
         row.update({key: round(value, 6) for key, value in metrics.items()})
         for name, share in zip([*self.names, "student"], window, strict=True):
@@ -284,12 +316,20 @@ class Trainer:
             self.out_dir / "student.safetensors",
             self.agent.actor.to_advisor(f"student-{self.config.advice.method}"),
             observation_space=self.eval_env.observation_space,
-            action_space=self.eval_env.action_space, source_task=base,
-            training_steps=self.step, measured_return=self.last_return,
+            action_space=self.eval_env.action_space,
+            source_task=base,
+            training_steps=self.step,
+            measured_return=self.last_return,
             extra={"method": self.config.advice.method, "seed": self.config.seed},
         )
-        return TrainResult(self.out_dir, self.out_dir / "metrics.csv", self.checkpoint_path,
-                           student, self.last_return, self.step)
+        return TrainResult(
+            self.out_dir,
+            self.out_dir / "metrics.csv",
+            self.checkpoint_path,
+            student,
+            self.last_return,
+            self.step,
+        )
 
 
 def _progress(total: int, initial: int, *, enabled: bool) -> Any:

@@ -59,7 +59,9 @@ class ReplayBuffer:
         k = num_advisors
         self.advice = np.zeros((capacity, k, act_size), np.float32) if store_advice else None
         self.advice_valid = np.zeros((capacity, k), bool) if store_advice else None
-        self.next_advice = np.zeros((capacity, k, act_size), np.float32) if store_next_advice else None
+        self.next_advice = (
+            np.zeros((capacity, k, act_size), np.float32) if store_next_advice else None
+        )
         self.next_advice_valid = np.zeros((capacity, k), bool) if store_next_advice else None
         self.position = 0
         self.size = 0
@@ -105,9 +107,15 @@ class ReplayBuffer:
             return None if array is None else array[idx]
 
         return Batch(
-            self.obs[idx], self.actions[idx], self.rewards[idx], self.next_obs[idx],
-            self.terminated[idx], pick(self.advice), pick(self.advice_valid),
-            pick(self.next_advice), pick(self.next_advice_valid),
+            self.obs[idx],
+            self.actions[idx],
+            self.rewards[idx],
+            self.next_obs[idx],
+            self.terminated[idx],
+            pick(self.advice),
+            pick(self.advice_valid),
+            pick(self.next_advice),
+            pick(self.next_advice_valid),
         )
 
     def state_dict(self) -> dict[str, Any]:
@@ -115,8 +123,17 @@ class ReplayBuffer:
         n = self.size
         arrays = {
             name: getattr(self, name)[:n].copy()
-            for name in ("obs", "actions", "rewards", "next_obs", "terminated", "advice",
-                         "advice_valid", "next_advice", "next_advice_valid")
+            for name in (
+                "obs",
+                "actions",
+                "rewards",
+                "next_obs",
+                "terminated",
+                "advice",
+                "advice_valid",
+                "next_advice",
+                "next_advice_valid",
+            )
             if getattr(self, name) is not None
         }
         return {"arrays": arrays, "position": self.position, "size": self.size}

@@ -13,7 +13,14 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-__all__ = ["AgentConfig", "AdviceConfig", "AdvisorSpec", "TrainConfig", "ConfigError", "load_config"]
+__all__ = [
+    "AgentConfig",
+    "AdviceConfig",
+    "AdvisorSpec",
+    "TrainConfig",
+    "ConfigError",
+    "load_config",
+]
 
 
 class _Strict(BaseModel):
@@ -93,7 +100,9 @@ class TrainConfig(_Strict):
                 f"({self.agent.buffer_size})"
             )
         if self.advice.method == "finetune" and not self.advice.finetune_from:
-            raise ValueError("advice.method 'finetune' needs advice.finetune_from (an advisor name)")
+            raise ValueError(
+                "advice.method 'finetune' needs advice.finetune_from (an advisor name)"
+            )
         return self
 
 
@@ -108,10 +117,16 @@ def _explain(error: ValidationError, source: str) -> str:
         message = item["msg"]
         if item["type"] == "extra_forbidden":
             message = "unknown key"
-        lines.append(f"  {where}: {message}" + (
-            f" (got {item['input']!r})" if item["type"] != "extra_forbidden" and "input" in item
-            and not isinstance(item["input"], dict) else ""
-        ))
+        lines.append(
+            f"  {where}: {message}"
+            + (
+                f" (got {item['input']!r})"
+                if item["type"] != "extra_forbidden"
+                and "input" in item
+                and not isinstance(item["input"], dict)
+                else ""
+            )
+        )
     return "\n".join(lines)
 
 
@@ -148,7 +163,9 @@ def load_config(
         except yaml.YAMLError as exc:
             raise ConfigError(f"{path} is not valid YAML: {exc}") from exc
         if loaded is not None and not isinstance(loaded, dict):
-            raise ConfigError(f"{path}: expected a mapping at the top level, got {type(loaded).__name__}")
+            raise ConfigError(
+                f"{path}: expected a mapping at the top level, got {type(loaded).__name__}"
+            )
         data = loaded or {}
     for dotted, value in (overrides or {}).items():
         node = data

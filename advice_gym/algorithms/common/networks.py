@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -17,7 +18,7 @@ __all__ = ["Actor", "Critic", "mlp"]
 def mlp(sizes: Sequence[int], output: nn.Module | None = None) -> nn.Sequential:
     """Linear layers of the given sizes with ReLU between them (and ``output`` at the end)."""
     layers: list[nn.Module] = []
-    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+    for i, (a, b) in enumerate(itertools.pairwise(sizes)):
         layers.append(nn.Linear(a, b))
         if i < len(sizes) - 2:
             layers.append(nn.ReLU())

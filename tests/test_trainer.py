@@ -1,0 +1,259 @@
+"""The trainer on real tasks: learning, LEA-V's target, LEA-P's loss, exact resume, configs."""
+
+from __future__ import annotations
+
+import csv
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from advice_gym import CallableAdvisor, GuidedEnv, load_actor  # noqa: E402
+from advice_gym.algorithms import (  # noqa: E402
+    LEAP,
+    LEAV,
+    TD3,
+    ConfigError,
+    Trainer,
+    TrainingDivergedError,
+    load_config,
+)
+from advice_gym.algorithms.common.buffer import ReplayBuffer  # noqa: E402
+from advice_gym.algorithms.common.config import AgentConfig  # noqa: E402
+from advice_gym.algorithms.trainer import evaluate  # noqa: E402
+
+RANDOM_PENDULUM = -1200.0  # a uniform random policy's return on Pendulum-v1 is about this
+
+
+def _swing_free_pd(obs: np.ndarray) -> np.ndarray:
+    """A balancing PD controller: good near the top, useless for the swing-up."""
+    angle = np.arctan2(obs[:, 1], obs[:, 0])
+    return np.clip(-10.0 * angle - obs[:, 2], -2.0, 2.0)[:, None]
+
+
+def _pendulum_config(tmp_path, method: str, steps: int = 5000, **extra):
+    overrides = {
+        "env_id": "Pendulum-v1",
+        "total_steps": steps,
+        "seed": 0,
+        "eval_every": steps,
+        "eval_episodes": 5,
+        "checkpoint_every": 1000,
+        "out_dir": str(tmp_path / method),
+        "progress": False,
+        "tensorboard": False,
+        "advice.method": method,
+        "agent.hidden_sizes": [64, 64],
+        "agent.batch_size": 64,
+        "agent.warmup_steps": 500,
+        "agent.actor_lr": 1e-3,
+        "agent.critic_lr": 1e-3,
+    }
+    overrides.update(extra)
+    return load_config(overrides=overrides)
+
+
+@pytest.mark.parametrize(
+    ("method", "steps", "extra"),
+    [
+        ("none", 5000, {}),
+        ("none", 8000, {"agent.algorithm": "td3"}),
+        ("lea-v", 5000, {}),
+        ("lea-p", 5000, {}),
+    ],
+    ids=["ddpg", "td3", "lea-v", "lea-p"],
+)
+def test_each_algorithm_learns_pendulum(tmp_path, method, steps, extra):
+    advisors = [CallableAdvisor(_swing_free_pd, name="pd")] if method != "none" else []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        result = Trainer(_pendulum_config(tmp_path, method, steps, **extra), advisors).run()
+    assert result.final_return > RANDOM_PENDULUM + 600, result.final_return
+    rows = list(csv.DictReader(result.metrics_csv.open()))
+    assert rows[-1]["step"] == str(steps)
+    if method.startswith("lea"):
+        shares = [float(rows[-1][k]) for k in ("acted_pd", "acted_random", "acted_student")]
+        assert sum(shares) == pytest.approx(1.0, abs=1e-3) and shares[0] > 0  # advice was used
+    student = load_actor(result.student)
+    assert student.metadata["training_steps"] == steps
+
+
+def test_finetuning_starts_from_the_advisor(tmp_path):
+    source = TD3(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(64, 64)))
+    advisor = source.actor.to_advisor("teacher")
+    config = _pendulum_config(
+        tmp_path, "finetune", steps=600, **{"advice.finetune_from": "teacher"}
+    )
+    trainer = Trainer(config, [advisor])
+    obs = np.random.default_rng(0).normal(size=(4, 3)).astype(np.float32)
+    with torch.no_grad():
+        ours = trainer.agent.actor(torch.from_numpy(obs)).numpy()
+    np.testing.assert_allclose(ours, 2 * advisor(obs), atol=1e-5)  # Pendulum's bounds are +-2
+
+
+def _filled_buffer(k: int, lea_v: bool) -> tuple[ReplayBuffer, np.random.Generator]:
+    rng = np.random.default_rng(0)
+    buffer = ReplayBuffer(
+        512, 3, 1, num_advisors=k, store_advice=not lea_v, store_next_advice=lea_v
+    )
+    for _ in range(512):
+        rows = (rng.uniform(-2, 2, (k, 1)).astype(np.float32), np.ones(k, bool))
+        buffer.add(
+            rng.normal(size=3),
+            rng.uniform(-2, 2, 1),
+            float(rng.normal()),
+            rng.normal(size=3),
+            False,
+            advice=rows,
+            next_advice=rows,
+        )
+    return buffer, rng
+
+
+def test_lea_v_target_uses_the_stored_next_state_advice():
+    space = gym.make("Pendulum-v1").action_space
+    torch.manual_seed(0)
+    agent = LEAV(3, space, AgentConfig(hidden_sizes=(32, 32)))
+    buffer, rng = _filled_buffer(3, lea_v=True)
+    batch = buffer.sample(256, rng)
+    next_obs = agent.tensor(batch.next_obs)
+    with torch.no_grad():
+        with_advice = agent.next_state_value(batch, next_obs)
+        student_only = TD3.next_state_value(agent, batch, next_obs)
+        # the target is the best candidate, so never below the student's own value ...
+        assert torch.all(with_advice >= student_only - 1e-6)
+        # ... and strictly above it where an advisor's action is better
+        assert (with_advice > student_only + 1e-4).float().mean() > 0.2
+        # changing the stored advice changes the target: it is really read
+        batch.next_advice = batch.next_advice + 1.0
+        assert not torch.allclose(agent.next_state_value(batch, next_obs), with_advice)
+        # masked (invalid) advice is ignored
+        batch.next_advice_valid[:] = False
+        torch.testing.assert_close(agent.next_state_value(batch, next_obs), student_only)
+
+
+def test_lea_p_imitation_loss_is_a_per_sample_squared_norm():
+    space = gym.make("Hopper-v5").action_space
+    torch.manual_seed(0)
+    agent = LEAP(11, space, AgentConfig(hidden_sizes=(32, 32)), beta_a=1.0)
+    rng = np.random.default_rng(1)
+    buffer = ReplayBuffer(64, 11, 3, num_advisors=2, store_advice=True)
+    for _ in range(64):
+        buffer.add(
+            rng.normal(size=11),
+            rng.uniform(-1, 1, 3),
+            0.0,
+            rng.normal(size=11),
+            False,
+            advice=(rng.uniform(-1, 1, (2, 3)).astype(np.float32), np.ones(2, bool)),
+        )
+    batch = buffer.sample(32, rng)
+    obs = agent.tensor(batch.obs)
+    mu = agent.actor(obs)
+    loss = agent.imitation_loss(batch, obs, mu)
+    with torch.no_grad():
+        candidates = torch.cat([agent.tensor(batch.advice), mu[:, None]], dim=1)
+        values = agent.candidate_values(obs, candidates, "online")
+        best = candidates[torch.arange(32), values.argmax(dim=1)]
+        per_sample = ((mu - best) ** 2).sum(dim=1).mean()
+        summed_then_squared = ((mu - best).sum(dim=0) ** 2).sum() / 32  # the authors' bug
+    assert float(loss) == pytest.approx(float(per_sample), rel=1e-6)
+    assert float(loss) != pytest.approx(float(summed_then_squared), rel=1e-2)
+
+
+def _final_state(result_dir):
+    rows = list(csv.DictReader((result_dir / "metrics.csv").open()))
+    student = load_actor(result_dir / "student.safetensors")
+    return rows, student.weights
+
+
+def test_interrupted_and_resumed_run_ends_with_the_same_numbers(tmp_path):
+    advisors = [CallableAdvisor(_swing_free_pd, name="pd")]
+    extra = {"eval_every": 500, "eval_episodes": 2, "checkpoint_every": 600}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        straight = Trainer(_pendulum_config(tmp_path / "a", "lea-v", 2000, **extra), advisors).run()
+        config = _pendulum_config(tmp_path / "b", "lea-v", 2000, **extra)
+        Trainer(config, advisors).run(
+            stop_after_steps=1500
+        )  # "crashes" 300 steps after a checkpoint
+        resumed = Trainer(config, advisors).run()
+    rows_a, weights_a = _final_state(straight.out_dir)
+    rows_b, weights_b = _final_state(resumed.out_dir)
+    assert [r["step"] for r in rows_b] == ["500", "1000", "1500", "2000"]
+    for a, b in zip(rows_a, rows_b, strict=True):
+        assert {k: v for k, v in a.items() if k != "steps_per_s"} == {
+            k: v for k, v in b.items() if k != "steps_per_s"
+        }
+    for wa, wb in zip(weights_a, weights_b, strict=True):
+        np.testing.assert_array_equal(wa, wb)
+
+
+def test_a_nan_loss_stops_the_run_and_keeps_the_last_checkpoint(tmp_path, monkeypatch):
+    config = _pendulum_config(tmp_path, "none", 3000, **{"checkpoint_every": 400})
+    trainer = Trainer(config)
+    original = TD3.update
+    calls = {"n": 0}
+
+    def poisoned(self, batch):
+        calls["n"] += 1
+        if calls["n"] == 1500:
+            batch.rewards[:] = np.nan
+        return original(self, batch)
+
+    monkeypatch.setattr(TD3, "update", poisoned)
+    with pytest.raises(TrainingDivergedError, match="critic_loss became nan"):
+        trainer.run()
+    checkpoint = torch.load(tmp_path / "none" / "checkpoint.pt", weights_only=True)
+    assert 0 < checkpoint["counters"]["step"] <= 2000
+    for tensor in checkpoint["agent"]["actor"].values():
+        assert torch.isfinite(tensor).all()
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        ({"agent.batch_size": 512, "agent.buffer_size": 100}, "larger than agent.buffer_size"),
+        ({"advice.commitment": 0}, "advice.commitment"),
+        ({"agent.learning_rate": 0.1}, "agent.learning_rate: unknown key"),
+        ({"total_steps": "many"}, "total_steps"),
+        ({"advice.method": "lea-q"}, "advice.method"),
+        ({"advice.reuse_prob": 1.5}, "advice.reuse_prob"),
+        ({"advice.method": "finetune"}, "finetune_from"),
+    ],
+)
+def test_bad_configs_are_rejected_with_the_key_named(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        load_config(overrides=overrides)
+
+
+def test_yaml_configs(tmp_path):
+    good = tmp_path / "run.yaml"
+    good.write_text("env_id: Pendulum-v1\nagent:\n  batch_size: 32\nadvice:\n  method: lea-p\n")
+    config = load_config(good, {"seed": 3})
+    assert (config.env_id, config.agent.batch_size, config.advice.method, config.seed) == (
+        "Pendulum-v1",
+        32,
+        "lea-p",
+        3,
+    )
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("agent: [1, 2\n")
+    with pytest.raises(ConfigError, match=r"bad\.yaml is not valid YAML"):
+        load_config(bad)
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("agnet:\n  batch_size: 3\n")
+    with pytest.raises(ConfigError, match=r"(?s)typo\.yaml.*agnet: unknown key"):
+        load_config(typo)
+
+
+def test_evaluation_uses_the_student_alone():
+    env = gym.make("Pendulum-v1")
+    agent = TD3(3, env.action_space, AgentConfig(hidden_sizes=(16,)))
+    first = evaluate(agent, env, 2, seed=4)
+    assert first == evaluate(agent, env, 2, seed=4)  # deterministic, seeded
+    guided = GuidedEnv(gym.make("Pendulum-v1"), [CallableAdvisor(_swing_free_pd, name="pd")])
+    assert evaluate(agent, guided, 2, seed=4) == first  # advisors never act in evaluation
