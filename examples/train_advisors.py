@@ -1,11 +1,12 @@
 """Train the bundled advisor library: TD3 on modified Hopper source tasks.
 
 Each advisor is trained by advice-gym's own TD3 on one source task of
-``adapters.source_tasks`` and written in the native format to ``advice_gym/zoo/``, with its
-source task, training steps and measured return in the metadata.
+``adapters.source_tasks``; its best-evaluated actor is written in the native format to
+``advice_gym/zoo/``, with its source task, training steps and measured return (on the source
+task) in the metadata.
 
 Run (the files shipped in the package were made with this exact command):
-``python examples/train_advisors.py --steps 60000 --seed 0``
+``python examples/train_advisors.py --steps 100000 --seed 0``
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ ZOO = Path(__file__).resolve().parents[1] / "advice_gym" / "zoo"
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=60_000)
+    parser.add_argument("--steps", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("runs/advisors"))
     parser.add_argument("--sources", nargs="*", default=list(SOURCES))
@@ -54,7 +55,7 @@ def main() -> None:
         )
         result = Trainer(config).run()
         ZOO.mkdir(parents=True, exist_ok=True)
-        shutil.copy(result.student, ZOO / f"td3-{name}.safetensors")
+        shutil.copy(result.best_student, ZOO / f"td3-{name}.safetensors")
         print(
             f"{source}: return {result.final_return:.1f} after {result.steps} steps "
             f"-> {ZOO / f'td3-{name}.safetensors'}"

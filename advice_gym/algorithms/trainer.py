@@ -74,7 +74,9 @@ class TrainResult:
     metrics_csv: Path
     checkpoint: Path
     student: Path
+    best_student: Path
     final_return: float
+    best_return: float
     steps: int
 
 
@@ -146,6 +148,7 @@ class Trainer:
         self.window = np.zeros(k + 1, dtype=np.int64)  # who acted since the last evaluation
         self.rows: list[dict[str, Any]] = []
         self.last_return = float("nan")
+        self.best_return = -float("inf")
 
     def _initialise_from(self, advisors: Sequence[Advisor], name: str) -> None:
         chosen = [a for a in advisors if a.name == name]
@@ -171,6 +174,7 @@ class Trainer:
                 "evaluations": self.evaluations,
                 "next_checkpoint": self.next_checkpoint,
                 "last_return": self.last_return,
+                "best_return": self.best_return,
             },
             "window": self.window.copy(),
             "rows": self.rows,
@@ -192,6 +196,7 @@ class Trainer:
         self.evaluations = int(counters["evaluations"])
         self.next_checkpoint = int(counters["next_checkpoint"])
         self.last_return = float(counters["last_return"])
+        self.best_return = float(counters["best_return"])
         self.window = np.asarray(state["window"]).astype(np.int64)
         self.rows = [dict(r) for r in state["rows"]]
 
@@ -295,6 +300,9 @@ class Trainer:
         )
         self.evaluations += 1
         self.last_return = float(np.mean(returns))
+        if self.last_return > self.best_return:
+            self.best_return = self.last_return
+            self._save_student(self.out_dir / "student_best.safetensors")
         window = self.window / max(int(self.window.sum()), 1)
         row: dict[str, Any] = {
             "step": self.step,
@@ -310,25 +318,35 @@ class Trainer:
         self.rows = logger.rows
         self.window[:] = 0
 
-    def _result(self) -> TrainResult:
-        base = self.env.unwrapped.spec.id if self.env.unwrapped.spec else self.config.env_id
-        student = save_actor(
-            self.out_dir / "student.safetensors",
-            self.agent.actor.to_advisor(f"student-{self.config.advice.method}"),
+    def _save_student(self, path: Path) -> Path:
+        """The current actor in the native advisor format, with its latest evaluation."""
+        return save_actor(
+            path,
+            self.agent.actor.to_advisor(f"{self.config.advice.method}-{self.config.env_id}"),
             observation_space=self.eval_env.observation_space,
             action_space=self.eval_env.action_space,
-            source_task=base,
+            source_task=self.config.env_id,
             training_steps=self.step,
             measured_return=self.last_return,
-            extra={"method": self.config.advice.method, "seed": self.config.seed},
+            extra={
+                "method": self.config.advice.method,
+                "seed": self.config.seed,
+                "evaluation_episodes": self.config.eval_episodes,
+            },
         )
+
+    def _result(self) -> TrainResult:
+        student = self._save_student(self.out_dir / "student.safetensors")
+        best = self.out_dir / "student_best.safetensors"
         return TrainResult(
-            self.out_dir,
-            self.out_dir / "metrics.csv",
-            self.checkpoint_path,
-            student,
-            self.last_return,
-            self.step,
+            out_dir=self.out_dir,
+            metrics_csv=self.out_dir / "metrics.csv",
+            checkpoint=self.checkpoint_path,
+            student=student,
+            best_student=best if best.exists() else student,
+            final_return=self.last_return,
+            best_return=self.best_return,
+            steps=self.step,
         )
 
 
