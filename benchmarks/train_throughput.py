@@ -37,12 +37,22 @@ BATCH = 256
 
 def ours(method: str, steps: int, warmup: int) -> float:
     """Seconds for ``steps`` steps with updates (after an untimed warm-up)."""
-    config = load_config(overrides={
-        "env_id": "Hopper-v5", "total_steps": warmup + steps, "advice.method": method,
-        "agent.hidden_sizes": HIDDEN, "agent.batch_size": BATCH, "agent.warmup_steps": warmup,
-        "eval_every": 10**9, "eval_episodes": 1, "checkpoint_every": 10**9,
-        "out_dir": tempfile.mkdtemp(), "progress": False, "tensorboard": False,
-    })
+    config = load_config(
+        overrides={
+            "env_id": "Hopper-v5",
+            "total_steps": warmup + steps,
+            "advice.method": method,
+            "agent.hidden_sizes": HIDDEN,
+            "agent.batch_size": BATCH,
+            "agent.warmup_steps": warmup,
+            "eval_every": 10**9,
+            "eval_episodes": 1,
+            "checkpoint_every": 10**9,
+            "out_dir": tempfile.mkdtemp(),
+            "progress": False,
+            "tensorboard": False,
+        }
+    )
     trainer = Trainer(config, load_zoo("Hopper") if method != "none" else [])
     trainer.run(resume=False, stop_after_steps=warmup)
     start = time.perf_counter()
@@ -59,10 +69,21 @@ def sb3_ddpg(steps: int, warmup: int) -> float | None:
         return None
     env = gym.make("Hopper-v5")
     model = DDPG(
-        "MlpPolicy", env, learning_starts=warmup, batch_size=BATCH, buffer_size=1_000_000,
-        tau=0.005, gamma=0.99, train_freq=1, gradient_steps=1, learning_rate=3e-4,
+        "MlpPolicy",
+        env,
+        learning_starts=warmup,
+        batch_size=BATCH,
+        buffer_size=1_000_000,
+        tau=0.005,
+        gamma=0.99,
+        train_freq=1,
+        gradient_steps=1,
+        learning_rate=3e-4,
         action_noise=NormalActionNoise(np.zeros(3), 0.1 * np.ones(3)),
-        policy_kwargs={"net_arch": HIDDEN}, verbose=0, seed=0, device="cpu",
+        policy_kwargs={"net_arch": HIDDEN},
+        verbose=0,
+        seed=0,
+        device="cpu",
     )
     model.learn(warmup)
     start = time.perf_counter()
@@ -122,17 +143,25 @@ def main() -> None:
     ms = {name: 1e3 * seconds / args.steps for name, seconds in median.items()}
     floor_ms = 1e3 * ddpg_update_macs() / matmul_rate()
 
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"torch {torch.__version__}, 1 thread; {args.steps} timed steps x {args.rounds} rounds")
-    print(f"arithmetic floor of one DDPG update: {ddpg_update_macs() / 1e6:.1f} M multiply-adds "
-          f"= {floor_ms:.2f} ms at the measured {matmul_rate() / 1e9:.1f} G multiply-adds/s\n")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"torch {torch.__version__}, 1 thread; {args.steps} timed steps x {args.rounds} rounds"
+    )
+    print(
+        f"arithmetic floor of one DDPG update: {ddpg_update_macs() / 1e6:.1f} M multiply-adds "
+        f"= {floor_ms:.2f} ms at the measured {matmul_rate() / 1e9:.1f} G multiply-adds/s\n"
+    )
     ddpg = ms["advice-gym DDPG"]
-    print(f"| {'configuration':<40} | {'steps/s':>7} | {'ms/step':>7} | {'vs our DDPG':>11} "
-          f"| {'vs floor':>8} |")
+    print(
+        f"| {'configuration':<40} | {'steps/s':>7} | {'ms/step':>7} | {'vs our DDPG':>11} "
+        f"| {'vs floor':>8} |"
+    )
     print(f"|{'-' * 42}|{'-' * 9}|{'-' * 9}|{'-' * 13}|{'-' * 10}|")
     for name, value in ms.items():
-        print(f"| {name:<40} | {1e3 / value:>7.0f} | {value:>7.2f} | {value / ddpg:>11.2f} "
-              f"| {value / floor_ms:>8.2f} |")
+        print(
+            f"| {name:<40} | {1e3 / value:>7.0f} | {value:>7.2f} | {value / ddpg:>11.2f} "
+            f"| {value / floor_ms:>8.2f} |"
+        )
     if "Stable-Baselines3 DDPG" in ms:
         print(f"\nour DDPG is {ms['Stable-Baselines3 DDPG'] / ddpg:.2f}x as fast as SB3's DDPG")
 

@@ -29,12 +29,20 @@ def train_one(label: str, seed: int, steps: int, out: Path, progress: bool) -> P
     from advice_gym.zoo import load_zoo
 
     method = METHODS[label]
-    config = load_config(overrides={
-        "env_id": "Hopper-v5", "total_steps": steps, "seed": seed, "advice.method": method,
-        "eval_every": max(steps // 20, 1), "eval_episodes": 5,
-        "checkpoint_every": max(steps // 4, 1), "out_dir": str(out / method / f"seed{seed}"),
-        "progress": progress, "tensorboard": True,
-    })
+    config = load_config(
+        overrides={
+            "env_id": "Hopper-v5",
+            "total_steps": steps,
+            "seed": seed,
+            "advice.method": method,
+            "eval_every": max(steps // 20, 1),
+            "eval_episodes": 5,
+            "checkpoint_every": max(steps // 4, 1),
+            "out_dir": str(out / method / f"seed{seed}"),
+            "progress": progress,
+            "tensorboard": True,
+        }
+    )
     advisors = load_zoo("Hopper") if method != "none" else []
     Trainer(config, advisors).run()
     return Path(config.out_dir)
@@ -54,17 +62,26 @@ def summarise(runs: dict[str, list[Path]], threshold: float) -> list[dict[str, o
             bests.append(returns.max())
             reached = np.flatnonzero(returns >= threshold)
             hits.append(int(steps[reached[0]]) if reached.size else None)
-            advisor_cols = [k for k in metrics[0] if k.startswith("acted_") and k != "acted_student"]
+            advisor_cols = [
+                k for k in metrics[0] if k.startswith("acted_") and k != "acted_student"
+            ]
             advised.append(np.mean([sum(float(m[c]) for c in advisor_cols) for m in metrics]))
             rates.append(float(metrics[-1]["steps_per_s"]))
         reached_all = [h for h in hits if h is not None]
-        rows.append({
-            "method": label, "seeds": len(folders),
-            "final return": f"{np.mean(finals):.0f}", "best return": f"{np.mean(bests):.0f}",
-            f"steps to {threshold:.0f}": (f"{np.mean(reached_all):.0f}" if reached_all else "not reached")
-            + (f" ({len(reached_all)}/{len(hits)} seeds)" if len(hits) > 1 else ""),
-            "advisors acted": f"{np.mean(advised):.1%}", "steps/s": f"{np.mean(rates):.0f}",
-        })
+        rows.append(
+            {
+                "method": label,
+                "seeds": len(folders),
+                "final return": f"{np.mean(finals):.0f}",
+                "best return": f"{np.mean(bests):.0f}",
+                f"steps to {threshold:.0f}": (
+                    f"{np.mean(reached_all):.0f}" if reached_all else "not reached"
+                )
+                + (f" ({len(reached_all)}/{len(hits)} seeds)" if len(hits) > 1 else ""),
+                "advisors acted": f"{np.mean(advised):.1%}",
+                "steps/s": f"{np.mean(rates):.0f}",
+            }
+        )
     return rows
 
 
@@ -99,16 +116,22 @@ def main() -> None:
         }
         folders = {job: future.result() for job, future in futures.items()}
     runs = {label: [folders[(label, s)] for s in range(args.seeds)] for label in METHODS}
-    png = plot_curves(runs, args.out / "curves.png",
-                      title=f"Hopper-v5: LEA-V (3 TD3 advisors from modified Hopper tasks + random) "
-                      f"vs DDPG", span=5)
+    png = plot_curves(
+        runs,
+        args.out / "curves.png",
+        title="Hopper-v5: LEA-V (3 TD3 advisors from modified Hopper tasks + random) vs DDPG",
+        span=5,
+    )
     table = markdown(summarise(runs, args.threshold))
-    command = (f"python examples/lea_vs_ddpg.py --steps {args.steps} --seeds {args.seeds} "
-               f"--out {args.out}")
+    command = (
+        f"python examples/lea_vs_ddpg.py --steps {args.steps} --seeds {args.seeds} --out {args.out}"
+    )
     (args.out / "summary.md").write_text(f"{table}\n\nCommand: `{command}`\n")
     print(f"\n{table}\n")
-    print(f"wall time {time.perf_counter() - started:.0f} s; curves: {png}; "
-          f"metrics: {args.out}/<method>/seed<k>/metrics.csv; summary: {args.out / 'summary.md'}")
+    print(
+        f"wall time {time.perf_counter() - started:.0f} s; curves: {png}; "
+        f"metrics: {args.out}/<method>/seed<k>/metrics.csv; summary: {args.out / 'summary.md'}"
+    )
 
 
 if __name__ == "__main__":

@@ -10,17 +10,21 @@ import pytest
 
 pytest.importorskip("torch")
 
-from adapters.cli import main  # noqa: E402
-from advice_gym import load_actor, save_actor  # noqa: E402
-from advice_gym.algorithms import TD3  # noqa: E402
-from advice_gym.algorithms.common.config import AgentConfig  # noqa: E402
+from adapters.cli import main
+from advice_gym import load_actor, save_actor
+from advice_gym.algorithms import TD3
+from advice_gym.algorithms.common.config import AgentConfig
 
 
 def test_train_from_yaml_and_flags_prints_where_outputs_went(tmp_path, capsys):
     env = gym.make("Pendulum-v1")
     advisor = TD3(3, env.action_space, AgentConfig(hidden_sizes=(16,))).actor.to_advisor("mine")
-    advisor_path = save_actor(tmp_path / "mine.safetensors", advisor,
-                              observation_space=env.observation_space, action_space=env.action_space)
+    advisor_path = save_actor(
+        tmp_path / "mine.safetensors",
+        advisor,
+        observation_space=env.observation_space,
+        action_space=env.action_space,
+    )
     config = tmp_path / "run.yaml"
     config.write_text(
         "env_id: Pendulum-v1\nagent:\n  hidden_sizes: [16, 16]\n  batch_size: 32\n"
@@ -28,9 +32,24 @@ def test_train_from_yaml_and_flags_prints_where_outputs_went(tmp_path, capsys):
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        code = main(["train", "--config", str(config), "--method", "lea-v", "--steps", "400",
-                     "--set", "eval_every=200", "--advisor", f"{advisor_path}:native",
-                     "--out", str(tmp_path / "run"), "--quiet"])
+        code = main(
+            [
+                "train",
+                "--config",
+                str(config),
+                "--method",
+                "lea-v",
+                "--steps",
+                "400",
+                "--set",
+                "eval_every=200",
+                "--advisor",
+                f"{advisor_path}:native",
+                "--out",
+                str(tmp_path / "run"),
+                "--quiet",
+            ]
+        )
     assert code == 0
     out = capsys.readouterr().out
     assert "metrics:" in out and str(tmp_path / "run" / "metrics.csv") in out

@@ -62,7 +62,8 @@ def test_files_are_standard_safetensors(tmp_path):
         {"x": np.ones((2, 3), np.float32)}, str(tmp_path / "x.st"), metadata={"k": "v"}
     )
     ours, metadata = read_safetensors(tmp_path / "x.st")
-    np.testing.assert_array_equal(ours["x"], np.ones((2, 3))) and metadata == {"k": "v"}
+    np.testing.assert_array_equal(ours["x"], np.ones((2, 3)))
+    assert metadata == {"k": "v"}
 
 
 def test_write_is_atomic_and_leaves_no_temporary_file(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from advice_gym.algorithms.common.plotting import mean_curve, plot_curves, smooth  # noqa: E402
+from advice_gym.algorithms.common.plotting import mean_curve, plot_curves, smooth
 
 
 def _csv(path, returns):
@@ -24,7 +24,9 @@ def _csv(path, returns):
 def test_smooth_is_an_ema_over_span_evaluations():
     values = np.array([0.0, 10.0, 10.0])
     alpha = 2 / 11
-    np.testing.assert_allclose(smooth(values, span=10), [0, 10 * alpha, 10 * alpha + (1 - alpha) * 10 * alpha])
+    np.testing.assert_allclose(
+        smooth(values, span=10), [0, 10 * alpha, 10 * alpha + (1 - alpha) * 10 * alpha]
+    )
 
 
 def test_mean_curve_and_png(tmp_path):
@@ -32,6 +34,7 @@ def test_mean_curve_and_png(tmp_path):
     b = _csv(tmp_path / "b.csv", [100, 100, 100, 400])
     steps, mean, std = mean_curve([a, b], span=1)
     np.testing.assert_array_equal(steps, [1000, 2000, 3000])  # common length
-    np.testing.assert_allclose(mean, [50, 100, 150]) and np.testing.assert_allclose(std, [50, 0, 50])
+    np.testing.assert_allclose(mean, [50, 100, 150])
+    np.testing.assert_allclose(std, [50, 0, 50])
     png = plot_curves({"x": [a, b]}, tmp_path / "out" / "curves.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
