@@ -16,9 +16,10 @@ $(VENV)/.installed: pyproject.toml Makefile
 	$(PIP) install --quiet -e ".[all]"
 	touch $@
 
-## main: the main job (see README)
+MAIN_STEPS ?= 40000
+## main: the main job (see README): LEA-V against DDPG on Hopper-v5, side by side
 main: $(VENV)/.installed
-	$(PY) examples/bandit_over_advisors.py --episodes 20 --seed 0
+	$(PY) examples/lea_vs_ddpg.py --steps $(MAIN_STEPS) --seeds 1 --out runs/main
 
 ## test: lint, then the test suite with doctests
 test: $(VENV)/.installed
@@ -31,6 +32,7 @@ docs: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/guided_env_overhead.py
+	$(PY) benchmarks/train_throughput.py
 
 clean:
 	rm -rf $(VENV) site .pytest_cache

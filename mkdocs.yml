@@ -5,6 +5,10 @@ theme:
 nav:
   - Home: index.md
   - GuidedEnv tutorial: guided_env.md
+  - Loading advisors: advisors.md
+  - Source tasks: source_tasks.md
+  - Training with LEA: training.md
+  - Open details: open_details.md
   - Benchmarks: benchmarks.md
 markdown_extensions:
   - admonition

@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from adapters._optional import require
+from adapters.source_tasks.mujoco_edits import scale_geom
 
 __all__ = ["make_dm_control_source", "DOMAINS"]
 
@@ -113,16 +114,7 @@ def make_dm_control_source(
                 raise ValueError(f"{domain} has no geom named {name!r}")
             if not np.isfinite(factor) or factor <= 0:
                 raise ValueError(f"scale of geom {name!r} must be > 0, got {factor}")
-            geom.size = np.asarray(geom.size) * factor
-            fromto = np.asarray(geom.fromto)
-            if np.all(np.isfinite(fromto)) and np.any(fromto != 0):
-                middle = (fromto[:3] + fromto[3:]) / 2
-                geom.fromto = np.concatenate(
-                    [
-                        middle + (fromto[:3] - middle) * factor,
-                        middle + (fromto[3:] - middle) * factor,
-                    ]
-                )
+            scale_geom(geom, factor)
         physics = module.Physics.from_xml_string(spec.to_xml(), assets)
     task_object = base.task
     if domain == "walker" and (walker_speed is not None or walker_direction != 1.0):

@@ -39,6 +39,7 @@ __all__ = [
     "RuntimeEdits",
     "describe",
     "make_modified_env",
+    "scale_geom",
     "scaled_model_xml",
 ]
 
@@ -195,26 +196,33 @@ def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
             geom.density = geom.density * factor
     for part, factor in body_scale.items():
         for geom_name in parts[part]:
-            geom = spec.geom(geom_name)
-            geom.size[0] *= factor
-            if robot == "HalfCheetah":
-                fromto = np.array(geom.fromto)
-                if np.all(np.isfinite(fromto)) and np.any(fromto != 0):
-                    middle = (fromto[:3] + fromto[3:]) / 2
-                    geom.fromto = np.concatenate(
-                        [
-                            middle + (fromto[:3] - middle) * factor,
-                            middle + (fromto[3:] - middle) * factor,
-                        ]
-                    )
-                else:
-                    geom.size[1] *= factor
+            scale_geom(spec.geom(geom_name), factor, length=robot == "HalfCheetah")
     spec.compile()
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_suffix(f".{os.getpid()}.tmp")
     tmp.write_text(spec.to_xml())
     os.replace(tmp, target)
     return target
+
+
+def scale_geom(geom: Any, factor: float, *, length: bool = True) -> None:
+    """Scale a geom of a ``mujoco.MjSpec``: its radius, and with ``length`` its extent too.
+
+    The extent is the ``fromto`` segment (scaled about its middle) when the geom has one, else
+    the remaining size components (a capsule's half-length, a box's half-sizes).
+    """
+    size = np.array(geom.size, dtype=float)
+    size[0] *= factor
+    if length:
+        fromto = np.array(geom.fromto, dtype=float)
+        if np.all(np.isfinite(fromto)) and np.any(fromto != 0):
+            middle = (fromto[:3] + fromto[3:]) / 2
+            geom.fromto = np.concatenate(
+                [middle + (fromto[:3] - middle) * factor, middle + (fromto[3:] - middle) * factor]
+            )
+        else:
+            size[1:] *= factor
+    geom.size = size
 
 
 def make_modified_env(
