@@ -18,3 +18,36 @@ def test_bandit_example_counts_every_step_and_uses_commitment():
     assert len(result["returns"]) == 3
     advisor_steps = sum(v for k, v in counts.items() if k != "agent")
     assert advisor_steps > 0 and counts["agent"] > 0
+
+
+def test_main_job_summary_reads_the_runs(tmp_path):
+    import csv
+
+    import lea_vs_ddpg
+
+    folders = {}
+    for label, returns, advised in (
+        ("LEA-V", [200, 1100, 1500], 0.4),
+        ("DDPG", [100, 300, 900], 0),
+    ):
+        folder = tmp_path / label
+        folder.mkdir()
+        with (folder / "metrics.csv").open("w", newline="") as handle:
+            columns = ["step", "eval_return", "steps_per_s", "acted_a", "acted_student"]
+            writer = csv.DictWriter(handle, fieldnames=columns)
+            writer.writeheader()
+            for i, value in enumerate(returns):
+                writer.writerow(
+                    {
+                        "step": 1000 * (i + 1),
+                        "eval_return": value,
+                        "steps_per_s": 80,
+                        "acted_a": advised,
+                        "acted_student": 1 - advised,
+                    }
+                )
+        folders[label] = [folder]
+    rows = lea_vs_ddpg.summarise(folders, threshold=1000)
+    assert rows[0]["final return"] == "1500" and rows[0]["steps to 1000"] == "2000"
+    assert rows[1]["steps to 1000"] == "not reached" and rows[0]["advisors acted"] == "40.0%"
+    assert lea_vs_ddpg.markdown(rows).startswith("| method | seeds |")

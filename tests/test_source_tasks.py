@@ -84,24 +84,11 @@ def test_same_spaces_as_target_and_really_different(env_id):
         assert not np.allclose(source_obs[1 : n + 1], target_obs[1 : n + 1])
 
 
-@pytest.mark.parametrize(
-    "env_id",
-    [
-        "advice_gym/HopperGravityHalf-v0",
-        "advice_gym/Walker2dBigFoot-v0",
-        "advice_gym/HalfCheetahSmallHead-v0",
-        "advice_gym/HopperTargetVelocity-v0",
-        "advice_gym/walker-run-BigTorso-v0",
-        "advice_gym/walker-run-Backward-v0",
-    ],
-)
+@pytest.mark.parametrize("env_id", sorted(TASKS))
 def test_check_env_passes(env_id):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        check_env(
-            gym.make(env_id).unwrapped if "walker-run" in env_id else gym.make(env_id),
-            skip_render_check=True,
-        )
+        check_env(gym.make(env_id), skip_render_check=True)
 
 
 def test_runtime_edits_survive_pickling_and_deepcopy():

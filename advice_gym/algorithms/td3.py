@@ -65,6 +65,11 @@ class TD3:
         self.actor_optimizer = _adam(self.actor.parameters(), config.actor_lr)
         self.critic_optimizer = _adam(self.critic.parameters(), config.critic_lr)
         self.updates = 0
+        # parameter lists, gathered once: walking the module tree every update costs more
+        self._params = {
+            name: list(getattr(self, name).parameters())
+            for name in ("actor", "critic", "actor_target", "critic_target")
+        }
         self._scale = torch.as_tensor((self.high - self.low) / 2, device=self.device)
         self._low_t = torch.as_tensor(self.low, device=self.device)
         self._high_t = torch.as_tensor(self.high, device=self.device)
@@ -133,18 +138,18 @@ class TD3:
         self.updates += 1
         delay = self.config.policy_delay if self.td3 else 1
         if self.updates % delay == 0:
-            self.critic.requires_grad_(False)  # the actor's loss needs no critic gradients
+            self._critic_requires_grad(False)  # the actor's loss needs no critic gradients
             try:
                 actor_loss, extra = self.actor_loss(batch, obs)
                 self.actor_optimizer.zero_grad(set_to_none=True)
                 actor_loss.backward()
             finally:
-                self.critic.requires_grad_(True)
+                self._critic_requires_grad(True)
             self.actor_optimizer.step()
             metrics["actor_loss"] = float(actor_loss)
             metrics.update(extra)
-            self._polyak(self.actor, self.actor_target)
-            self._polyak(self.critic, self.critic_target)
+            self._polyak("actor")
+            self._polyak("critic")
         for name, value in metrics.items():
             if not np.isfinite(value):
                 raise TrainingDivergedError(
@@ -153,10 +158,14 @@ class TD3:
                 )
         return metrics
 
+    def _critic_requires_grad(self, flag: bool) -> None:
+        for param in self._params["critic"]:
+            param.requires_grad_(flag)
+
     @torch.no_grad()
-    def _polyak(self, net: torch.nn.Module, target: torch.nn.Module) -> None:
+    def _polyak(self, name: str) -> None:
         """``target <- (1 - tau) target + tau net``, all parameters in one fused call."""
-        torch._foreach_lerp_(list(target.parameters()), list(net.parameters()), self.config.tau)
+        torch._foreach_lerp_(self._params[f"{name}_target"], self._params[name], self.config.tau)
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:

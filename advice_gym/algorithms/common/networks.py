@@ -21,7 +21,7 @@ def mlp(sizes: Sequence[int], output: nn.Module | None = None) -> nn.Sequential:
     for i, (a, b) in enumerate(itertools.pairwise(sizes)):
         layers.append(nn.Linear(a, b))
         if i < len(sizes) - 2:
-            layers.append(nn.ReLU())
+            layers.append(nn.ReLU(inplace=True))
     if output is not None:
         layers.append(output)
     return nn.Sequential(*layers)
