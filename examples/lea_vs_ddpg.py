@@ -117,7 +117,7 @@ def main() -> None:
         folders = {job: future.result() for job, future in futures.items()}
     runs = {label: [folders[(label, s)] for s in range(args.seeds)] for label in METHODS}
     png = plot_curves(
-        runs,
+        {label: [folder / "metrics.csv" for folder in paths] for label, paths in runs.items()},
         args.out / "curves.png",
         title="Hopper-v5: LEA-V (3 TD3 advisors from modified Hopper tasks + random) vs DDPG",
         span=5,

@@ -51,3 +51,19 @@ def test_main_job_summary_reads_the_runs(tmp_path):
     assert rows[0]["final return"] == "1500" and rows[0]["steps to 1000"] == "2000"
     assert rows[1]["steps to 1000"] == "not reached" and rows[0]["advisors acted"] == "40.0%"
     assert lea_vs_ddpg.markdown(rows).startswith("| method | seeds |")
+
+
+def test_main_job_runs_end_to_end(tmp_path, monkeypatch, capsys):
+    """A few hundred steps of the main job (all warm-up): runs, curves, summary."""
+    import lea_vs_ddpg
+
+    out = tmp_path / "main"
+    monkeypatch.setattr(sys, "argv", ["lea_vs_ddpg.py", "--steps", "200", "--out", str(out)])
+    lea_vs_ddpg.main()
+    printed = capsys.readouterr().out
+    assert "| LEA-V | 1 |" in printed and "| DDPG | 1 |" in printed
+    assert (out / "curves.png").read_bytes()[:4] == b"\x89PNG"
+    assert (out / "lea-v" / "seed0" / "metrics.csv").exists()
+    assert (
+        "Command: `python examples/lea_vs_ddpg.py --steps 200" in (out / "summary.md").read_text()
+    )
