@@ -98,7 +98,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=40_000)
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--workers", type=int, default=2, help="parallel runs (one core each)")
-    parser.add_argument("--threshold", type=float, default=1000.0)
+    parser.add_argument("--threshold", type=float, default=300.0)
     parser.add_argument("--out", type=Path, default=Path("runs/main"))
     args = parser.parse_args()
 
@@ -119,7 +119,7 @@ def main() -> None:
     png = plot_curves(
         {label: [folder / "metrics.csv" for folder in paths] for label, paths in runs.items()},
         args.out / "curves.png",
-        title="Hopper-v5: LEA-V (3 TD3 advisors from modified Hopper tasks + random) vs DDPG",
+        title="Hopper-v5: LEA-V (3 TD3 advisors + random) vs DDPG",
         span=5,
     )
     table = markdown(summarise(runs, args.threshold))
