@@ -10,6 +10,7 @@ nav:
   - Training with LEA: training.md
   - Open details: open_details.md
   - Benchmarks: benchmarks.md
+  - Results: results.md
 markdown_extensions:
   - admonition
   - tables
