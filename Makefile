@@ -21,11 +21,12 @@ MAIN_STEPS ?= 40000
 main: $(VENV)/.installed
 	$(PY) examples/lea_vs_ddpg.py --steps $(MAIN_STEPS) --seeds 1 --out runs/main
 
-## test: lint, then the test suite with doctests
+## test: lint, the test suite with doctests, and the documentation site
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -q
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir $(VENV)/site
 
 docs: $(VENV)/.installed
 	$(VENV)/bin/mkdocs build --strict
