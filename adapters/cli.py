@@ -30,6 +30,8 @@ def _parse_value(text: str) -> object:
 
 
 def _train(args: argparse.Namespace) -> int:
+    from gymnasium.spaces import Box
+
     from adapters.loading import load_advisor
     from advice_gym.algorithms import ConfigError, Trainer, load_config, make_env
     from advice_gym.algorithms.common.config import AdvisorSpec
@@ -62,7 +64,11 @@ def _train(args: argparse.Namespace) -> int:
         path, _, fmt = text.partition(":")
         specs.append(AdvisorSpec(path=path, format=fmt or "native"))
     probe = make_env(config.env_id, **config.env_kwargs)
-    advisors = [load_advisor(s, probe.observation_space, probe.action_space) for s in specs]
+    obs_space, act_space = probe.observation_space, probe.action_space
+    if not isinstance(obs_space, Box) or not isinstance(act_space, Box):
+        print(f"{config.env_id}: the trainer needs Box spaces", file=sys.stderr)
+        return 2
+    advisors = [load_advisor(s, obs_space, act_space) for s in specs]
     if args.zoo:
         from advice_gym.zoo import load_zoo
 

@@ -19,17 +19,17 @@ def load_advisor(
     ``onnx`` graphs through ONNX Runtime; ``torchrl`` state dicts are read as TanhNormal
     actors.
     """
-    kwargs = {"observation_space": observation_space, "action_space": action_space}
+    obs, act = observation_space, action_space
     if spec.format == "native":
-        return load_actor(spec.path, name=spec.name, **kwargs)
+        return load_actor(spec.path, name=spec.name, observation_space=obs, action_space=act)
     if spec.format == "sb3":
         from adapters.sb3 import load_sb3_advisor
 
-        return load_sb3_advisor(spec.path, name=spec.name, **kwargs)
+        return load_sb3_advisor(spec.path, name=spec.name, observation_space=obs, action_space=act)
     if spec.format == "onnx":
         from adapters.onnx import OnnxAdvisor
 
-        return OnnxAdvisor(spec.path, name=spec.name, **kwargs)
+        return OnnxAdvisor(spec.path, name=spec.name, observation_space=obs, action_space=act)
     from adapters.torchrl import load_torchrl_advisor
 
-    return load_torchrl_advisor(spec.path, name=spec.name, **kwargs)
+    return load_torchrl_advisor(spec.path, name=spec.name, observation_space=obs, action_space=act)

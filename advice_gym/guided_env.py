@@ -453,7 +453,10 @@ def _plan_evaluation(library: Sequence[Advisor]) -> list[tuple[Any, list[int], A
     return groups
 
 
-def request_commitments(envs: gym.vector.VectorEnv, advisors: Sequence[int | str | None]) -> None:
+def request_commitments(
+    envs: gym.vector.SyncVectorEnv | gym.vector.AsyncVectorEnv,
+    advisors: Sequence[int | str | None],
+) -> None:
     """Commit each sub-environment of a vector env of :class:`GuidedEnv` to an advisor.
 
     Works with ``SyncVectorEnv`` and ``AsyncVectorEnv`` alike (through ``set_attr``).

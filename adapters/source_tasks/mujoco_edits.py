@@ -261,7 +261,9 @@ def make_modified_env(
     if body_scale:
         env_kwargs["xml_file"] = str(scaled_model_xml(robot, body_scale))
     creator = gym.envs.registration.load_env_creator(spec.entry_point)  # type: ignore[arg-type]
-    env: gym.Env[Any, Any] = creator(**{**spec.kwargs, **env_kwargs})
+    env = creator(**{**spec.kwargs, **env_kwargs})
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"{base_id} does not build a single gymnasium.Env")
     edits = RuntimeEdits(
         gravity=gravity,
         body_mass=dict(body_mass or {}),

@@ -148,8 +148,8 @@ def box_to_json(box: spaces.Box) -> dict[str, Any]:
     """A ``Box`` as plain JSON (infinite bounds as the strings ``"inf"``/``"-inf"``)."""
     return {
         "shape": list(box.shape),
-        "low": [_bound(v) for v in box.low.reshape(-1)],
-        "high": [_bound(v) for v in box.high.reshape(-1)],
+        "low": [_bound(float(v)) for v in box.low.reshape(-1)],
+        "high": [_bound(float(v)) for v in box.high.reshape(-1)],
         "dtype": str(box.dtype),
     }
 

@@ -101,24 +101,28 @@ class Trainer:
             raise ValueError(f"advice.method {method!r} needs at least one advisor")
         self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
         base = self.factory()
-        if not isinstance(base.action_space, gym.spaces.Box):
+        space, obs_space = base.action_space, base.observation_space
+        if not isinstance(space, gym.spaces.Box) or not isinstance(obs_space, gym.spaces.Box):
             raise ValueError(
-                f"{config.env_id} has a {type(base.action_space).__name__} action "
-                "space; the trainer needs a Box"
+                f"{config.env_id} has {type(obs_space).__name__} observations and "
+                f"{type(space).__name__} actions; the trainer needs Box spaces"
             )
+        self.action_space: gym.spaces.Box = space
+        self.observation_space: gym.spaces.Box = obs_space
         self.uses_advice = method in ("lea-v", "lea-p")
+        self.guided: GuidedEnv[Any, Any] | None = None
         self.env: gym.Env[Any, Any] = base
         if self.uses_advice:
-            self.env = GuidedEnv(
+            self.guided = GuidedEnv(
                 base,
                 advisors,
                 commitment=config.advice.commitment,
                 random_advisor=config.advice.random_advisor,
             )
+            self.env = self.guided
         self.eval_env = self.factory()
-        self.names = list(self.env.advisor_names) if self.uses_advice else []
-        obs_size = int(np.prod(base.observation_space.shape))
-        space = base.action_space
+        self.names = list(self.guided.advisor_names) if self.guided is not None else []
+        obs_size = int(np.prod(obs_space.shape))
         agent_cls = {"lea-v": LEAV, "lea-p": LEAP}.get(method, TD3)
         kwargs = (
             {"beta_a": config.advice.beta_a, "selection_critic": config.advice.selection_critic}
@@ -272,15 +276,15 @@ class Trainer:
 
     def _choose(self, obs: np.ndarray, info: dict[str, Any], k: int) -> np.ndarray:
         """The agent's action; with LEA, maybe commit to the advisor that eq. 5 prefers."""
-        cfg, advice_cfg = self.config.agent, self.config.advice
-        space = self.env.action_space
+        cfg, advice_cfg, space = self.config.agent, self.config.advice, self.action_space
         if self.step < cfg.warmup_steps:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
-        if self.uses_advice and self.env.committed_advisor is not None:
+        guided = self.guided
+        if guided is not None and guided.committed_advisor is not None:
             return np.zeros(space.shape, np.float32)  # the wrapper executes the advisor's action
         if advice_cfg.epsilon > 0 and self.rng.random() < advice_cfg.epsilon:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
-        if self.uses_advice and self.rng.random() < advice_cfg.reuse_prob:
+        if guided is not None and self.rng.random() < advice_cfg.reuse_prob:
             which = advice_cfg.selection_critic
             with torch.no_grad():
                 actor = self.agent.actor if which == "online" else self.agent.actor_target
@@ -289,7 +293,7 @@ class Trainer:
                 self.agent, obs, info["advice"], info["advice_valid"], student, which
             )
             if best < k:
-                self.env.commit(best)
+                guided.commit(best)
                 return np.zeros(space.shape, np.float32)
         return self.agent.act(obs, self.rng)
 
@@ -323,8 +327,8 @@ class Trainer:
         return save_actor(
             path,
             self.agent.actor.to_advisor(f"{self.config.advice.method}-{self.config.env_id}"),
-            observation_space=self.eval_env.observation_space,
-            action_space=self.eval_env.action_space,
+            observation_space=self.observation_space,
+            action_space=self.action_space,
             source_task=self.config.env_id,
             training_steps=self.step,
             measured_return=self.last_return,
