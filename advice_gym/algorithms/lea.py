@@ -22,7 +22,13 @@ import torch
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.td3 import TD3
 
-__all__ = ["LEAV", "LEAP", "best_candidates", "select_advice"]
+__all__ = ["LEAV", "LEAP", "best_candidates", "mask_invalid", "select_advice"]
+
+
+def mask_invalid(values: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+    """``-inf`` for masked advisors; ``values`` is ``(B, K + 1)``, the student last."""
+    mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
+    return values.masked_fill(~mask, -torch.inf)
 
 
 def best_candidates(
@@ -39,9 +45,7 @@ def best_candidates(
         ``(index, action)``: ``index`` in ``[0, K]`` (``K`` is the student), ``action (B, A)``.
     """
     candidates = torch.cat([advice, student[:, None, :]], dim=1)
-    values = agent.candidate_values(obs, candidates, which)
-    mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
-    values = values.masked_fill(~mask, -torch.inf)
+    values = mask_invalid(agent.candidate_values(obs, candidates, which), valid)
     index = values.argmax(dim=1)
     return index, candidates[torch.arange(len(index)), index]
 
@@ -74,17 +78,10 @@ class LEAV(TD3):
         if batch.next_advice is None or batch.next_advice_valid is None:
             raise ValueError("LEA-V needs the next-state advice stored with each transition")
         student = self.target_action(next_obs)
-        advice = self.tensor(batch.next_advice)
-        candidates = torch.cat([advice, student[:, None, :]], dim=1)
-        batch_size, m, _ = candidates.shape
-        repeated = next_obs[:, None, :].expand(batch_size, m, next_obs.shape[-1])
-        values = self.critic_target(
-            repeated.reshape(batch_size * m, -1), candidates.reshape(batch_size * m, -1)
-        )
-        values = values.min(dim=0).values.reshape(batch_size, m)
+        candidates = torch.cat([self.tensor(batch.next_advice), student[:, None, :]], dim=1)
+        values = self.candidate_values(next_obs, candidates, "target", twin_min=True)
         valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
-        mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
-        return values.masked_fill(~mask, -torch.inf).max(dim=1).values
+        return mask_invalid(values, valid).max(dim=1).values
 
 
 class LEAP(TD3):

@@ -90,13 +90,23 @@ class TD3:
 
     @torch.no_grad()
     def candidate_values(
-        self, obs: torch.Tensor, candidates: torch.Tensor, which: str = "online"
+        self,
+        obs: torch.Tensor,
+        candidates: torch.Tensor,
+        which: str = "online",
+        *,
+        twin_min: bool = False,
     ) -> torch.Tensor:
-        """``Q_1(s, a)`` per candidate: obs ``(B, O)``, candidates ``(B, M, A)`` -> ``(B, M)``."""
+        """Values of every candidate: obs ``(B, O)``, candidates ``(B, M, A)`` -> ``(B, M)``.
+
+        ``Q_1(s, a)``, or with ``twin_min`` the minimum over the critics (TD3's target value).
+        """
         critic = self.critic if which == "online" else self.critic_target
         batch, m, _ = candidates.shape
         repeated = obs[:, None, :].expand(batch, m, obs.shape[-1]).reshape(batch * m, -1)
-        return critic(repeated, candidates.reshape(batch * m, -1))[0].reshape(batch, m)
+        values = critic(repeated, candidates.reshape(batch * m, -1))
+        chosen = values.min(dim=0).values if twin_min else values[0]
+        return chosen.reshape(batch, m)
 
     # ------------------------------------------------------------------ learning hooks
     def target_action(self, next_obs: torch.Tensor) -> torch.Tensor:
