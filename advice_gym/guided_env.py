@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-import warnings
 from collections.abc import Sequence
 from typing import Any, Literal, SupportsFloat
 
@@ -13,18 +11,18 @@ from gymnasium import spaces
 from gymnasium.core import ActType, ObsType
 from numpy.typing import NDArray
 
-from advice_gym.advisors.base import Advisor, advisor_action_space
-from advice_gym.advisors.mlp import MLPAdvisor, MLPStack
+from advice_gym.advisors.base import Advisor
+from advice_gym.advisors.library import AdvisorLibrary
 from advice_gym.advisors.random import RandomAdvisor
-from advice_gym.advisors.transforms import action_rescaling
-from advice_gym.errors import AdvisorError
 
-__all__ = ["GuidedEnv", "AGENT", "request_commitments"]
+__all__ = ["GuidedEnv", "AGENT", "NO_ACTION", "request_commitments"]
 
 AGENT = -1
 """The value of ``info["acted_by"]`` when the agent's own action was executed."""
 
-_RESERVED_NAMES = frozenset({"agent"})
+NO_ACTION = -2
+"""The value of ``info["acted_by"]`` in the info of a reset: no action was executed (its
+``info["executed_action"]`` is all NaN). Vector envs hand such infos out on autoreset steps."""
 
 
 class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.RecordConstructorArgs):
@@ -39,10 +37,15 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
       (only with ``on_advisor_error="mask"``);
     * ``info["commitment_left"]``: steps the current commitment still overrides the agent.
 
-    After :meth:`step` also:
+    * ``info["executed_action"]``: float32 array, the action the environment received (all NaN
+      after a reset, when none was);
+    * ``info["acted_by"]``: the advisor index whose action was executed, :data:`AGENT` (-1)
+      for the agent's own action, or :data:`NO_ACTION` (-2) after a reset. Counting the
+      values ``>= -1`` over a run (vector autoresets included) gives :attr:`act_counts`.
 
-    * ``info["executed_action"]``: float32 array, the action the environment received;
-    * ``info["acted_by"]``: the advisor index whose action was executed, or :data:`AGENT` (-1).
+    What advice means when an advisor's source task has other action bounds than ``env``, and
+    how advisors are evaluated, is the business of
+    :class:`~advice_gym.advisors.library.AdvisorLibrary` (:attr:`library`).
 
     **Commitment** (LEA, sec. 3.8): :meth:`commit` makes the wrapper execute advisor ``k``'s
     advice, in place of the agent's action, for the next ``commitment`` steps (the current
@@ -116,81 +119,21 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
             )
         if random_advisor:
             library.append(RandomAdvisor(action_space, name="random"))
-        self._validate_library(library)
-
-        self.advisors: tuple[Advisor, ...] = tuple(library)
-        self.advisor_names: tuple[str, ...] = tuple(a.name for a in library)
+        self.library = AdvisorLibrary(library, action_space, on_error=on_advisor_error)
+        """Evaluates the advisors: ``advice, valid = library(observations)``."""
+        self.advisors: tuple[Advisor, ...] = self.library.advisors
+        self.advisor_names: tuple[str, ...] = self.library.names
         self.commitment = int(commitment)
         self.on_advisor_error = on_advisor_error
-
-        self._action_shape = action_space.shape
-        self._low = action_space.low.astype(np.float32)
-        self._high = action_space.high.astype(np.float32)
-        bounded = np.isfinite(self._low) & np.isfinite(self._high)
-        self._neutral = np.where(bounded, (self._low + self._high) / 2, 0.0).astype(np.float32)
-        self._scale, self._offset = self._rescaling(library, action_space)
-        self._groups = _plan_evaluation(library)
 
         n = len(library)
         self.act_counts: NDArray[np.int64] = np.zeros(n + 1, dtype=np.int64)
         """Steps each advisor acted (first K entries) and the agent acted (last entry)."""
-        self.failure_counts: NDArray[np.int64] = np.zeros(n, dtype=np.int64)
-        """Steps each advisor failed and was masked (``on_advisor_error="mask"``)."""
-        self._warned = np.zeros(n, dtype=bool)
         self._committed: int | None = None
         self._steps_left = 0
-        self._advice = np.zeros((n, *self._action_shape), dtype=np.float32)
-        self._batch_of_one = (1, *self._action_shape)
-        self._all_valid = np.ones(n, dtype=bool)
-        self._valid = self._all_valid.copy()
-        self._needs_clip = not all(_within_bounds(a, action_space) for a in library)
-
-    # ------------------------------------------------------------------ construction helpers
-    @staticmethod
-    def _validate_library(library: list[Any]) -> None:
-        seen: dict[str, int] = {}
-        for index, advisor in enumerate(library):
-            name = getattr(advisor, "name", None)
-            if not isinstance(advisor, Advisor) or not isinstance(name, str):
-                raise TypeError(
-                    f"advisor at index {index} ({type(advisor).__name__}) does not satisfy the "
-                    "Advisor protocol: it needs a str `name` and `__call__(observations)`; wrap "
-                    "plain functions and torch modules with advice_gym.as_advisor"
-                )
-            if not name:
-                raise ValueError(f"advisor at index {index} has an empty name")
-            if name in _RESERVED_NAMES:
-                raise ValueError(f"advisor at index {index}: the name {name!r} is reserved")
-            if name in seen:
-                hint = (
-                    " (GuidedEnv adds a random advisor named 'random'; pass random_advisor=False "
-                    "or rename yours)"
-                    if name == "random"
-                    else ""
-                )
-                raise ValueError(
-                    f"duplicate advisor name {name!r} at indices {seen[name]} and {index}{hint}"
-                )
-            seen[name] = index
-
-    @staticmethod
-    def _rescaling(
-        library: list[Advisor], action_space: spaces.Box
-    ) -> tuple[NDArray[np.float32] | None, NDArray[np.float32] | None]:
-        """Per-row scale and offset mapping each advisor's bounds to the env's (None if none)."""
-        n = len(library)
-        scale = np.ones((n, *action_space.shape), dtype=np.float32)
-        offset = np.zeros_like(scale)
-        any_rescaled = False
-        for k, advisor in enumerate(library):
-            source = advisor_action_space(advisor)
-            if source is None:
-                continue
-            mapping = action_rescaling(source, action_space, who=f"advisor {advisor.name!r}")
-            if mapping is not None:
-                scale[k], offset[k] = mapping
-                any_rescaled = True
-        return (scale, offset) if any_rescaled else (None, None)
+        self._advice = np.zeros((n, *action_space.shape), dtype=np.float32)
+        self._valid = np.ones(n, dtype=bool)
+        self._no_action = np.full(action_space.shape, np.nan, dtype=np.float32)
 
     # ------------------------------------------------------------------ public API
     @property
@@ -207,6 +150,11 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
     def commitment_left(self) -> int:
         """Steps the current commitment will still override the agent."""
         return self._steps_left
+
+    @property
+    def failure_counts(self) -> NDArray[np.int64]:
+        """Steps each advisor failed and was masked (``on_advisor_error="mask"``)."""
+        return self.library.failure_counts
 
     @property
     def advice(self) -> NDArray[np.float32]:
@@ -290,17 +238,15 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
     ) -> tuple[ObsType, dict[str, Any]]:
         """Reset the env and the commitment; with a seed, seed the stochastic advisors too."""
         if seed is not None:
-            children = np.random.SeedSequence(seed).spawn(len(self.advisors))
-            for advisor, child in zip(self.advisors, children, strict=True):
-                seeder = getattr(advisor, "seed", None)
-                if callable(seeder):
-                    seeder(int(child.generate_state(1, dtype=np.uint32)[0]))
+            self.library.seed(seed)
         obs, info = self.env.reset(seed=seed, options=options)
         self.cancel_commitment()
         self._compute_advice(obs)
         info["advice"] = self._advice
         info["advice_valid"] = self._valid
         info["commitment_left"] = 0
+        info["executed_action"] = self._no_action.copy()
+        info["acted_by"] = NO_ACTION
         return obs, info
 
     def step(self, action: ActType) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -329,128 +275,16 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
 
     # ------------------------------------------------------------------ advice
     def _compute_advice(self, obs: Any) -> None:
-        """Evaluate every advisor on ``obs`` into ``self._advice`` (and ``self._valid``).
-
-        The fast path is a handful of numpy calls: each stack of MLPs is one product per
-        layer, and one finiteness test covers the whole advice array. Failures are sorted
-        out afterwards, so a healthy library pays nothing for the checks.
-        """
+        """Evaluate the library on ``obs`` into ``self._advice`` and ``self._valid``."""
         if isinstance(obs, dict):
             batch: Any = {key: np.asarray(value)[None] for key, value in obs.items()}
         else:
             batch = np.asarray(obs)[None]
-        advice = np.empty_like(self._advice)
-        failures: list[tuple[int, str, Any, BaseException | None]] = []
-        for rows, indices, evaluator in self._groups:
-            if isinstance(evaluator, MLPStack):
-                try:
-                    advice[rows] = evaluator(batch).reshape(len(indices), *self._action_shape)
-                except Exception:  # find which member fails, one at a time
-                    for k in indices:
-                        self._evaluate_one(k, batch, advice, failures)
-            else:
-                self._evaluate_one(rows, batch, advice, failures)
-        if not math.isfinite(advice.sum()):  # one cheap test; the exact one only on failure
-            failed = {k for k, *_ in failures}
-            finite = np.isfinite(advice.reshape(len(advice), -1)).all(axis=1)
-            failures += [
-                (int(k), "non-finite values", advice[k].copy(), None)
-                for k in np.flatnonzero(~finite)
-                if int(k) not in failed
-            ]
-        valid = self._all_valid.copy()  # infos must not share objects across steps
-        for k, problem, value, cause in sorted(failures, key=lambda f: f[0]):
-            self._fail(k, batch, problem, value, cause)
-            advice[k] = self._neutral
-            valid[k] = False
-        if self._scale is not None and self._offset is not None:
-            advice *= self._scale
-            advice += self._offset
-        if self._needs_clip:
-            np.maximum(advice, self._low, out=advice)
-            np.minimum(advice, self._high, out=advice)
-        self._advice = advice
-        self._valid = valid
-        if self._committed is not None and not valid[self._committed]:
+        advice, valid = self.library(batch)
+        self._advice = advice[0]  # fresh arrays each step, never written to again
+        self._valid = valid[0]
+        if self._committed is not None and not self._valid[self._committed]:
             self.cancel_commitment()
-
-    def _evaluate_one(
-        self,
-        k: int,
-        batch: Any,
-        advice: NDArray[np.float32],
-        failures: list[tuple[int, str, Any, BaseException | None]],
-    ) -> None:
-        """Evaluate advisor ``k`` into ``advice[k]``, or record why it failed."""
-        try:
-            out = np.asarray(self.advisors[k](batch))
-        except Exception as exc:
-            failures.append((k, f"raised {type(exc).__name__}: {exc}", None, exc))
-            return
-        if out.shape != self._batch_of_one:
-            failures.append(
-                (k, f"an array of shape {out.shape}, expected {self._batch_of_one}", None, None)
-            )
-            return
-        try:
-            advice[k] = out[0]
-        except (TypeError, ValueError) as exc:
-            failures.append((k, f"values of dtype {out.dtype}", None, exc))
-
-    def _fail(
-        self, k: int, batch: Any, problem: str, value: Any, cause: BaseException | None
-    ) -> None:
-        """Raise an :class:`AdvisorError` for advisor ``k``, or count and warn (mask policy)."""
-        name = self.advisor_names[k]
-        shape = (
-            {key: np.shape(v) for key, v in batch.items()}
-            if isinstance(batch, dict)
-            else np.shape(batch)
-        )
-        shown = "" if value is None else f" ({np.array2string(np.asarray(value), threshold=8)})"
-        message = (
-            f"advisor {name!r} (index {k}) returned {problem}{shown} for an observation batch of "
-            f"shape {shape}"
-        )
-        if self.on_advisor_error == "raise":
-            raise AdvisorError(message, advisor=name, index=k) from cause
-        self.failure_counts[k] += 1
-        if not self._warned[k]:
-            self._warned[k] = True
-            warnings.warn(f"{message}; masking it (on_advisor_error='mask')", stacklevel=3)
-
-
-def _within_bounds(advisor: Advisor, action_space: spaces.Box) -> bool:
-    """Whether ``advisor``'s outputs provably lie in ``action_space`` without clipping."""
-    if isinstance(advisor, RandomAdvisor):
-        return advisor.action_space == action_space
-    if isinstance(advisor, MLPAdvisor) and advisor_action_space(advisor) is None:
-        squashed = {"tanh": -1.0, "sigmoid": 0.0}.get(advisor.output_activation)
-        return squashed is not None and bool(
-            np.all(action_space.low <= squashed) and np.all(action_space.high >= 1.0)
-        )
-    return False
-
-
-def _plan_evaluation(library: Sequence[Advisor]) -> list[tuple[Any, list[int], Any]]:
-    """Group MLP advisors of one signature into stacks; every other advisor stands alone.
-
-    Each group is ``(rows, indices, evaluator)``: ``rows`` indexes the advice array (a slice
-    when the indices are contiguous, which is cheaper), ``indices`` lists the advisors.
-    """
-    stacks: dict[tuple[Any, ...], list[int]] = {}
-    groups: list[tuple[Any, list[int], Any]] = []
-    for k, advisor in enumerate(library):
-        if isinstance(advisor, MLPAdvisor):
-            stacks.setdefault(advisor.signature, []).append(k)
-        else:
-            groups.append((k, [k], advisor))
-    for indices in stacks.values():
-        contiguous = indices == list(range(indices[0], indices[-1] + 1))
-        rows = slice(indices[0], indices[-1] + 1) if contiguous else indices
-        members = [library[k] for k in indices]
-        groups.append((rows, indices, MLPStack(members)))  # type: ignore[arg-type]
-    return groups
 
 
 def request_commitments(

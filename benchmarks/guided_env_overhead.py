@@ -70,7 +70,7 @@ def onnx_advisors(count: int, folder: str) -> list | None:
         import onnxruntime  # noqa: F401
         import torch
 
-        from adapters.onnx import OnnxAdvisor
+        from adapters.formats.onnx import OnnxAdvisor
     except ImportError:
         return None
     if modules is None:

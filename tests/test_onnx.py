@@ -12,7 +12,7 @@ ort = pytest.importorskip("onnxruntime")
 torch = pytest.importorskip("torch")
 sb3 = pytest.importorskip("stable_baselines3")
 
-from adapters.onnx import OnnxAdvisor  # noqa: E402
+from adapters.formats.onnx import OnnxAdvisor  # noqa: E402
 from advice_gym import AdvisorFileError, GuidedEnv  # noqa: E402
 
 HOPPER = gym.make("Hopper-v5")

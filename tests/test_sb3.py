@@ -19,7 +19,7 @@ torch = pytest.importorskip("torch")
 
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize  # noqa: E402
 
-from adapters.sb3 import load_sb3_advisor, load_vecnormalize_stats  # noqa: E402
+from adapters.formats.sb3 import load_sb3_advisor, load_vecnormalize_stats  # noqa: E402
 from advice_gym import AdvisorFileError, GuidedEnv  # noqa: E402
 
 ALGOS = {

@@ -13,7 +13,7 @@ tensordict = pytest.importorskip("tensordict")
 from tensordict.nn import TensorDictModule  # noqa: E402
 from torchrl.envs.utils import ExplorationType, set_exploration_type  # noqa: E402
 
-from adapters.torchrl import load_torchrl_advisor  # noqa: E402
+from adapters.formats.torchrl import load_torchrl_advisor  # noqa: E402
 from advice_gym import AdvisorFileError, GuidedEnv  # noqa: E402
 
 HOPPER = gym.make("Hopper-v5")

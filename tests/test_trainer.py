@@ -160,8 +160,8 @@ def test_lea_p_imitation_loss_is_a_per_sample_squared_norm():
         best = candidates[torch.arange(32), values.argmax(dim=1)]
         per_sample = ((mu - best) ** 2).sum(dim=1).mean()
         summed_then_squared = ((mu - best).sum(dim=0) ** 2).sum() / 32  # the authors' bug
-    assert float(loss) == pytest.approx(float(per_sample), rel=1e-6)
-    assert float(loss) != pytest.approx(float(summed_then_squared), rel=1e-2)
+    assert float(loss.detach()) == pytest.approx(float(per_sample), rel=1e-6)
+    assert float(loss.detach()) != pytest.approx(float(summed_then_squared), rel=1e-2)
 
 
 def _final_state(result_dir):

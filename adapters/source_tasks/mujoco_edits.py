@@ -18,9 +18,6 @@ Two kinds of edit:
 from __future__ import annotations
 
 import hashlib
-import json
-import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +29,7 @@ import mujoco
 import numpy as np
 
 from adapters.source_tasks.rewards import make_reward_wrapper
+from advice_gym.files import atomic_write, user_cache_dir
 
 __all__ = [
     "BODY_PARTS",
@@ -67,6 +65,8 @@ BODY_PARTS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 
 _XML_FILES = {"Hopper": "hopper.xml", "Walker2d": "walker2d.xml", "HalfCheetah": "half_cheetah.xml"}
+_TOTAL_MASS_ROBOTS = frozenset({"HalfCheetah"})
+"""Robots whose XML sets ``settotalmass``: always built from a rewritten XML without it."""
 
 
 @dataclass(frozen=True)
@@ -156,7 +156,10 @@ class ModelEdits(gym.Wrapper[Any, Any, Any, Any]):
 
 
 def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
-    """Write (once) the robot's XML with body parts scaled, and return its absolute path.
+    """Write the robot's XML with body parts scaled to the user's cache; return its path.
+
+    The file lives in :func:`advice_gym.files.user_cache_dir` (``models/``), named by a hash of
+    its content, and is rewritten whenever what is there differs from what this call makes.
 
     Hopper and Walker2d scale the capsule radius only, as in Henderson et al. 2017;
     HalfCheetah scales radius and length and keeps its masses from the volumes (its
@@ -176,32 +179,26 @@ def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
         if not np.isfinite(factor) or factor <= 0:
             raise ValueError(f"scale of {part!r} must be > 0, got {factor}")
     source = Path(gym_mujoco_envs.__file__).parent / "assets" / _XML_FILES[robot]
-    key = hashlib.sha256(
-        (source.read_text() + json.dumps(sorted(body_scale.items()))).encode()
-    ).hexdigest()[:16]
-    cache = Path(os.environ.get("ADVICE_GYM_CACHE", Path(tempfile.gettempdir()) / "advice_gym"))
-    target = cache / "models" / f"{robot}-{key}.xml"
-    if target.exists():
-        return target
     spec = mujoco.MjSpec.from_file(str(source))
     if spec.compiler.settotalmass > 0:
-        # Keep the scaling that settotalmass applied to the unedited model, then let the
-        # edited parts' masses follow their volumes (the rest of the robot is unchanged).
+        # MuJoCo deprecates settotalmass ("scale the masses and densities in the model"): bake
+        # the scaling it applied to the unedited model into the densities, then let the edited
+        # parts' masses follow their volumes (the rest of the robot is unchanged).
         total = spec.compiler.settotalmass
-        plain = mujoco.MjSpec.from_file(str(source))
-        plain.compiler.settotalmass = -1
-        factor = total / float(plain.compile().body_subtreemass[0])
         spec.compiler.settotalmass = -1
+        factor = total / float(spec.compile().body_subtreemass[0])
         for geom in spec.geoms:
             geom.density = geom.density * factor
     for part, factor in body_scale.items():
         for geom_name in parts[part]:
             scale_geom(spec.geom(geom_name), factor, length=robot == "HalfCheetah")
     spec.compile()
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_suffix(f".{os.getpid()}.tmp")
-    tmp.write_text(spec.to_xml())
-    os.replace(tmp, target)
+    xml = spec.to_xml()
+    key = hashlib.sha256(xml.encode()).hexdigest()[:16]
+    target = user_cache_dir("models") / f"{robot}-{key}.xml"
+    # Reuse a cached file only when its content is exactly what this call would write.
+    if not (target.is_file() and target.read_text() == xml):
+        atomic_write(target, xml.encode())
     return target
 
 
@@ -258,12 +255,6 @@ def make_modified_env(
     """
     spec = gym.spec(base_id)
     robot = spec.name
-    if body_scale:
-        env_kwargs["xml_file"] = str(scaled_model_xml(robot, body_scale))
-    creator = gym.envs.registration.load_env_creator(spec.entry_point)  # type: ignore[arg-type]
-    env = creator(**{**spec.kwargs, **env_kwargs})
-    if not isinstance(env, gym.Env):
-        raise TypeError(f"{base_id} does not build a single gymnasium.Env")
     edits = RuntimeEdits(
         gravity=gravity,
         body_mass=dict(body_mass or {}),
@@ -271,6 +262,14 @@ def make_modified_env(
         gear=gear,
         damping=damping,
     )
+    # mj_setConst on a model compiled with settotalmass draws MuJoCo's deprecation warning:
+    # edited models of such robots are built from an XML with the masses baked in instead.
+    if body_scale or (robot in _TOTAL_MASS_ROBOTS and not edits.is_identity):
+        env_kwargs.setdefault("xml_file", str(scaled_model_xml(robot, body_scale or {})))
+    creator = gym.envs.registration.load_env_creator(spec.entry_point)  # type: ignore[arg-type]
+    env = creator(**{**spec.kwargs, **env_kwargs})
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"{base_id} does not build a single gymnasium.Env")
     if not edits.is_identity:
         env = ModelEdits(env, edits)
     if reward:

@@ -16,6 +16,8 @@ __all__ = [
     "TorchModuleAdvisor",
     "as_advisor",
     "advisor_action_space",
+    "advisor_source_space",
+    "observation_batch_size",
 ]
 
 
@@ -29,9 +31,13 @@ class Advisor(Protocol):
 
     Two optional attributes are read when present:
 
-    * ``action_space`` (:class:`gymnasium.spaces.Box`): the bounds of the actions the advisor
-      returns. :class:`~advice_gym.GuidedEnv` rescales them linearly to the environment's
-      bounds. Without it, actions are taken to be in the environment's own bounds.
+    * ``action_space`` (:class:`gymnasium.spaces.Box`): the box the advisor's returned values
+      live in, when they are not actions in physical units (``Box(-1, 1)`` for a tanh
+      output). They are mapped linearly onto ``source_action_space``, or onto the
+      environment's bounds when the advisor names no source.
+    * ``source_action_space`` (:class:`gymnasium.spaces.Box`): the action bounds of the task
+      the advisor was trained on. Advice means what it meant there; it is clipped to the
+      environment's bounds, never stretched onto them.
     * ``seed(seed: int | None) -> None``: called by :meth:`GuidedEnv.reset` with a seed derived
       from ``reset(seed=...)``, so that stochastic advisors are reproducible.
 
@@ -81,14 +87,46 @@ def advisor_action_space(advisor: Advisor) -> spaces.Box | None:
     return space
 
 
+def advisor_source_space(advisor: Advisor) -> spaces.Box | None:
+    """Return the advisor's ``source_action_space`` (its source task's bounds), or ``None``.
+
+    Raises:
+        TypeError: if the advisor declares one that is not a ``Box``.
+    """
+    space = getattr(advisor, "source_action_space", None)
+    if space is None:
+        return None
+    if not isinstance(space, spaces.Box):
+        raise TypeError(
+            f"advisor {advisor.name!r} declares a source_action_space of type "
+            f"{type(space).__name__}; only gymnasium.spaces.Box is supported"
+        )
+    return space
+
+
+def observation_batch_size(observations: Any) -> int:
+    """The leading dimension of an observation batch (an array, or a dict of arrays).
+
+    Example:
+        >>> import numpy as np
+        >>> observation_batch_size({"pos": np.zeros((4, 2)), "vel": np.zeros((4, 1))})
+        4
+    """
+    if isinstance(observations, dict):
+        first = next(iter(observations.values()))
+        return int(np.shape(first)[0])
+    return int(np.shape(observations)[0])
+
+
 class CallableAdvisor:
     """An advisor made from a plain function of a batch of observations.
 
     Args:
         fn: maps a batch of observations ``(B, *obs_shape)`` to actions ``(B, *action_shape)``.
         name: the advisor's name.
-        action_space: bounds of the actions ``fn`` returns, when they differ from the
-            environment's; ``GuidedEnv`` rescales them.
+        action_space: the box ``fn``'s values live in, when they are not physical actions
+            (e.g. ``Box(-1, 1)``); they are mapped onto ``source_action_space`` (or the env's).
+        source_action_space: the action bounds of the task ``fn`` was made for.
         observation_transform: applied to the observation batch before ``fn`` (e.g.
             :class:`~advice_gym.advisors.transforms.Normalize`).
 
@@ -105,6 +143,7 @@ class CallableAdvisor:
         name: str,
         *,
         action_space: spaces.Box | None = None,
+        source_action_space: spaces.Box | None = None,
         observation_transform: Callable[[Any], Any] | None = None,
     ) -> None:
         if not callable(fn):
@@ -121,6 +160,7 @@ class CallableAdvisor:
         self._fn = fn
         self._name = name
         self.action_space = action_space
+        self.source_action_space = source_action_space
         self.observation_transform = observation_transform
 
     @property
@@ -148,8 +188,9 @@ class TorchModuleAdvisor:
     Args:
         module: the policy network.
         name: the advisor's name.
-        action_space: bounds of the actions the module returns (e.g. ``[-1, 1]`` for a tanh
-            output), when they differ from the environment's.
+        action_space: the box the module's outputs live in when they are not physical actions
+            (e.g. ``[-1, 1]`` for a tanh output).
+        source_action_space: the action bounds of the task the module was trained on.
         observation_transform: applied to the numpy observation batch first.
         device: where the module runs.
     """
@@ -160,6 +201,7 @@ class TorchModuleAdvisor:
         name: str,
         *,
         action_space: spaces.Box | None = None,
+        source_action_space: spaces.Box | None = None,
         observation_transform: Callable[[Any], Any] | None = None,
         device: str = "cpu",
     ) -> None:
@@ -178,6 +220,7 @@ class TorchModuleAdvisor:
         self._device = torch.device(device)
         self._name = name
         self.action_space = action_space
+        self.source_action_space = source_action_space
         self.observation_transform = observation_transform
         try:
             self._dtype = next(module.parameters()).dtype

@@ -71,8 +71,10 @@ class MLPAdvisor:
         activation: hidden activation, a key of :data:`ACTIVATIONS`.
         output_activation: activation of the last layer (``"tanh"`` for TD3/DDPG actors).
         observation_transform: applied to the observation batch first.
-        action_space: bounds of the network's outputs when they differ from the env's
-            (e.g. ``Box(-1, 1)`` for a tanh actor acting in a wider env).
+        action_space: the box the network's outputs live in when they are not physical
+            actions (``Box(-1, 1)`` for a tanh actor); mapped onto ``source_action_space``.
+        source_action_space: the action bounds of the task the network was trained on
+            (default: taken to be the environment's).
         metadata: free-form facts about the network (where it was trained, its return...).
 
     Example:
@@ -93,6 +95,7 @@ class MLPAdvisor:
         output_activation: str = "tanh",
         observation_transform: Callable[[Any], Any] | None = None,
         action_space: spaces.Box | None = None,
+        source_action_space: spaces.Box | None = None,
         metadata: Mapping[str, Any] | None = None,
     ) -> None:
         if not isinstance(name, str) or not name:
@@ -130,6 +133,7 @@ class MLPAdvisor:
         self.output_activation = output_activation
         self.observation_transform = observation_transform
         self.action_space = action_space
+        self.source_action_space = source_action_space
         self.metadata: dict[str, Any] = dict(metadata or {})
 
     @property

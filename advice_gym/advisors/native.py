@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import struct
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -28,6 +26,7 @@ from numpy.typing import NDArray
 from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.advisors.transforms import Normalize
 from advice_gym.errors import AdvisorFileError
+from advice_gym.files import atomic_write
 
 __all__ = [
     "FORMAT",
@@ -69,7 +68,7 @@ def write_safetensors(
         offset += len(blob)
     encoded = json.dumps(header, separators=(",", ":")).encode()
     encoded += b" " * (-len(encoded) % 8)
-    _atomic_write(Path(path), struct.pack("<Q", len(encoded)) + encoded + b"".join(blobs))
+    atomic_write(Path(path), struct.pack("<Q", len(encoded)) + encoded + b"".join(blobs))
 
 
 def read_safetensors(path: str | Path) -> tuple[dict[str, NDArray[Any]], dict[str, str]]:
@@ -116,27 +115,6 @@ def read_safetensors(path: str | Path) -> tuple[dict[str, NDArray[Any]], dict[st
         tensors[name] = np.frombuffer(data[begin:end], dtype=np.dtype(dtype).newbyteorder("<"))
         tensors[name] = tensors[name].reshape(shape).astype(dtype)
     return tensors, {str(k): str(v) for k, v in metadata.items()}
-
-
-def _atomic_write(path: Path, payload: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600 files; use the usual mode
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(payload)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 # --------------------------------------------------------------------------- spaces in JSON
@@ -304,6 +282,7 @@ def load_actor(
             output_activation=arch["output_activation"],
             observation_transform=transform,
             action_space=None if output is None else box_from_json(output),
+            source_action_space=stored_act,
             metadata=meta,
         )
     except ValueError as exc:

@@ -8,6 +8,8 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from advice_gym.advisors.base import observation_batch_size
+
 __all__ = ["RandomAdvisor"]
 
 
@@ -55,17 +57,9 @@ class RandomAdvisor:
 
     def __call__(self, observations: Any) -> NDArray[np.float32]:
         """Return one uniform draw per observation in the batch."""
-        batch = _batch_size(observations)
+        batch = observation_batch_size(observations)
         draws = self._rng.random((batch, *self._low.shape), dtype=np.float32)
         return self._low + draws * self._width
 
     def __repr__(self) -> str:
         return f"RandomAdvisor(name={self._name!r}, shape={self.action_space.shape})"
-
-
-def _batch_size(observations: Any) -> int:
-    """Return the leading dimension of an observation batch (array or dict of arrays)."""
-    if isinstance(observations, dict):
-        first = next(iter(observations.values()))
-        return int(np.shape(first)[0])
-    return int(np.shape(observations)[0])

@@ -9,12 +9,15 @@ from advice_gym.algorithms.common.config import (
     load_config,
 )
 from advice_gym.algorithms.lea import LEAP, LEAV
+from advice_gym.algorithms.methods import METHODS, Method, register_method
 from advice_gym.algorithms.td3 import TD3, TrainingDivergedError
 from advice_gym.algorithms.trainer import Trainer, TrainResult, evaluate, make_env
 
 __all__ = [
     "LEAP",
     "LEAV",
+    "METHODS",
+    "Method",
     "TD3",
     "AdviceConfig",
     "AdvisorSpec",
@@ -27,4 +30,5 @@ __all__ = [
     "evaluate",
     "load_config",
     "make_env",
+    "register_method",
 ]

@@ -16,13 +16,17 @@ advisor for ``C`` steps through :meth:`advice_gym.GuidedEnv.commit`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch
 
 from advice_gym.algorithms.common.buffer import Batch
+from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig
 from advice_gym.algorithms.td3 import TD3
+from advice_gym.guided_env import GuidedEnv
 
-__all__ = ["LEAV", "LEAP", "best_candidates", "mask_invalid", "select_advice"]
+__all__ = ["LEAV", "LEAP", "best_candidates", "lea_act", "mask_invalid", "select_advice"]
 
 
 def mask_invalid(values: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
@@ -70,6 +74,33 @@ def select_advice(
     return int(index[0])
 
 
+def lea_act(
+    agent: TD3,
+    obs: np.ndarray,
+    info: dict[str, Any],
+    guided: GuidedEnv[Any, Any] | None,
+    rng: np.random.Generator,
+    advice: AdviceConfig,
+) -> np.ndarray:
+    """LEA's acting rule: with probability ``reuse_prob``, eq. 5 picks among the advice and the
+    student's own action; when an advisor wins, commit to it for ``C`` steps.
+
+    The critic (and the actor giving the student's candidate) is the one named by
+    ``advice.selection_critic``. Otherwise, and when the student's action wins, the student
+    acts with its exploration noise.
+    """
+    if guided is not None and rng.random() < advice.reuse_prob:
+        which = advice.selection_critic
+        with torch.no_grad():
+            actor = agent.actor if which == "online" else agent.actor_target
+            student = actor(agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        best = select_advice(agent, obs, info["advice"], info["advice_valid"], student, which)
+        if best < guided.num_advisors:
+            guided.commit(best)
+            return np.zeros_like(student)  # the wrapper executes the advisor's action
+    return agent.act(obs, rng)
+
+
 class LEAV(TD3):
     """LEA-V: the Bellman target maximises over the stored next-state advice (eq. 6)."""
 
@@ -94,7 +125,11 @@ class LEAP(TD3):
     """
 
     def __init__(
-        self, *args: object, beta_a: float = 1.0, selection_critic: str = "online", **kwargs: object
+        self,
+        *args: object,
+        beta_a: float = 1.0,
+        selection_critic: str = DEFAULT_SELECTION_CRITIC,
+        **kwargs: object,
     ) -> None:
         super().__init__(*args, **kwargs)  # type: ignore[arg-type]
         self.beta_a = beta_a
@@ -119,4 +154,4 @@ class LEAP(TD3):
         mu = self.actor(obs)
         rl = -self.critic(obs, mu)[0].mean()
         imitation = self.imitation_loss(batch, obs, mu)
-        return rl + self.beta_a * imitation, {"imitation_loss": float(imitation)}
+        return rl + self.beta_a * imitation, {"imitation_loss": float(imitation.detach())}

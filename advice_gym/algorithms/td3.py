@@ -1,4 +1,4 @@
-"""TD3, and DDPG as its special case (one critic, no delay, no target smoothing).
+"""TD3's update, which is DDPG when configured so (one critic, no delay, no target smoothing).
 
 Read top to bottom: the networks and their targets, acting with Gaussian noise, and one
 update: critic regression on ``r + gamma (1 - terminated) V'(s')``, then (every
@@ -38,7 +38,8 @@ class TrainingDivergedError(RuntimeError):
 
 
 class TD3:
-    """The learner. ``config.algorithm == "ddpg"`` gives DDPG.
+    """The learner: TD3's update, configured by :class:`AgentConfig` (``algorithm`` picks the
+    DDPG or TD3 preset of critics, policy delay and target smoothing).
 
     Args:
         obs_size: flattened observation size.
@@ -52,14 +53,13 @@ class TD3:
     ) -> None:
         self.config = config
         self.device = torch.device(device)
-        self.td3 = config.algorithm == "td3"
         self.act_size = int(np.prod(action_space.shape))
         self.low = action_space.low.reshape(-1).astype(np.float32)
         self.high = action_space.high.reshape(-1).astype(np.float32)
         self.actor = Actor(obs_size, action_space, config.hidden_sizes).to(self.device)
-        self.critic = Critic(
-            obs_size, self.act_size, config.hidden_sizes, n=2 if self.td3 else 1
-        ).to(self.device)
+        self.critic = Critic(obs_size, self.act_size, config.hidden_sizes, n=config.n_critics).to(
+            self.device
+        )
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_optimizer = _adam(self.actor.parameters(), config.actor_lr)
@@ -112,7 +112,7 @@ class TD3:
     def target_action(self, next_obs: torch.Tensor) -> torch.Tensor:
         """``mu'(s')``, with TD3's clipped smoothing noise."""
         next_action = self.actor_target(next_obs)
-        if self.td3 and self.config.target_policy_noise > 0:
+        if self.config.target_policy_noise > 0:
             noise = torch.randn_like(next_action) * self.config.target_policy_noise
             noise = noise.clamp(-self.config.target_noise_clip, self.config.target_noise_clip)
             next_action = torch.max(
@@ -143,11 +143,13 @@ class TD3:
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optimizer.step()
-        metrics = {"critic_loss": float(critic_loss), "q_mean": float(q[0].detach().mean())}
+        metrics = {
+            "critic_loss": float(critic_loss.detach()),
+            "q_mean": float(q[0].detach().mean()),
+        }
 
         self.updates += 1
-        delay = self.config.policy_delay if self.td3 else 1
-        if self.updates % delay == 0:
+        if self.updates % self.config.policy_delay == 0:
             self._critic_requires_grad(False)  # the actor's loss needs no critic gradients
             try:
                 actor_loss, extra = self.actor_loss(batch, obs)
@@ -156,7 +158,7 @@ class TD3:
             finally:
                 self._critic_requires_grad(True)
             self.actor_optimizer.step()
-            metrics["actor_loss"] = float(actor_loss)
+            metrics["actor_loss"] = float(actor_loss.detach())
             metrics.update(extra)
             self._polyak("actor")
             self._polyak("critic")

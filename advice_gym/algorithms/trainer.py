@@ -1,4 +1,4 @@
-"""The training loop: DDPG/TD3, fine-tuning, LEA-V and LEA-P on a GuidedEnv.
+"""The training loop, shared by every method of :data:`~advice_gym.algorithms.methods.METHODS`.
 
 The loop consumes :class:`~advice_gym.GuidedEnv` exactly as any other agent would: it reads
 ``info["advice"]``, commits to an advisor through :meth:`GuidedEnv.commit`, and stores the
@@ -23,13 +23,12 @@ import numpy as np
 import torch
 
 from advice_gym.advisors.base import Advisor
-from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.advisors.native import save_actor
 from advice_gym.algorithms.common.buffer import ReplayBuffer
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
 from advice_gym.algorithms.common.config import TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.lea import LEAP, LEAV, select_advice
+from advice_gym.algorithms.methods import METHODS
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import AGENT, GuidedEnv
 
@@ -81,11 +80,11 @@ class TrainResult:
 
 
 class Trainer:
-    """Train a student on ``config.env_id``, with the advisors for LEA-V / LEA-P / fine-tuning.
+    """Train a student on ``config.env_id`` with the method ``config.advice.method``.
 
     Args:
         config: the run's configuration.
-        advisors: the advisor library (loaded advisors; see ``adapters.loading``).
+        advisors: the advisor library (loaded advisors; see :func:`adapters.formats.load_library`).
         env_factory: builds the training and evaluation envs (default: :func:`make_env`).
     """
 
@@ -96,9 +95,8 @@ class Trainer:
         env_factory: Callable[[], gym.Env[Any, Any]] | None = None,
     ) -> None:
         self.config = config
-        method = config.advice.method
-        if method in ("lea-v", "lea-p", "finetune") and not advisors:
-            raise ValueError(f"advice.method {method!r} needs at least one advisor")
+        self.method = METHODS[config.advice.method]
+        self.method.check_library(advisors)
         self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
         base = self.factory()
         space, obs_space = base.action_space, base.observation_space
@@ -109,10 +107,9 @@ class Trainer:
             )
         self.action_space: gym.spaces.Box = space
         self.observation_space: gym.spaces.Box = obs_space
-        self.uses_advice = method in ("lea-v", "lea-p")
         self.guided: GuidedEnv[Any, Any] | None = None
         self.env: gym.Env[Any, Any] = base
-        if self.uses_advice:
+        if self.method.guided:
             self.guided = GuidedEnv(
                 base,
                 advisors,
@@ -123,24 +120,26 @@ class Trainer:
         self.eval_env = self.factory()
         self.names = list(self.guided.advisor_names) if self.guided is not None else []
         obs_size = int(np.prod(obs_space.shape))
-        agent_cls = {"lea-v": LEAV, "lea-p": LEAP}.get(method, TD3)
-        kwargs = (
-            {"beta_a": config.advice.beta_a, "selection_critic": config.advice.selection_critic}
-            if method == "lea-p"
-            else {}
-        )
         torch.manual_seed(config.seed)
-        self.agent: TD3 = agent_cls(obs_size, space, config.agent, config.device, **kwargs)
-        if method == "finetune":
-            self._initialise_from(advisors, config.advice.finetune_from or "")
+        self.agent: TD3 = self.method.learner(
+            obs_size,
+            space,
+            config.agent,
+            config.device,
+            **self.method.learner_options(config.advice),
+        )
+        if self.method.prepare is not None:
+            self.method.prepare(self.agent, advisors, config.advice)
         k = len(self.names)
+        self.stores_advice = "advice" in self.method.stores
+        self.stores_next_advice = "next_advice" in self.method.stores
         self.buffer = ReplayBuffer(
             config.agent.buffer_size,
             obs_size,
             int(np.prod(space.shape)),
             num_advisors=k,
-            store_advice=method == "lea-p",
-            store_next_advice=method == "lea-v",
+            store_advice=self.stores_advice,
+            store_next_advice=self.stores_next_advice,
         )
         self.rng = np.random.default_rng(config.seed)
         self.out_dir = Path(config.out_dir)
@@ -153,17 +152,6 @@ class Trainer:
         self.rows: list[dict[str, Any]] = []
         self.last_return = float("nan")
         self.best_return = -float("inf")
-
-    def _initialise_from(self, advisors: Sequence[Advisor], name: str) -> None:
-        chosen = [a for a in advisors if a.name == name]
-        if not chosen:
-            raise ValueError(
-                f"finetune_from={name!r}: no such advisor in {[a.name for a in advisors]}"
-            )
-        if not isinstance(chosen[0], MLPAdvisor):
-            raise ValueError(f"finetune_from={name!r}: fine-tuning needs an MLP advisor")
-        self.agent.actor.load_advisor(chosen[0])
-        self.agent.actor_target.load_state_dict(self.agent.actor.state_dict())
 
     # ------------------------------------------------------------------ checkpoints
     def _state(self) -> dict[str, Any]:
@@ -231,14 +219,13 @@ class Trainer:
 
     def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> None:
         cfg, agent_cfg = self.config, self.config.agent
-        k = len(self.names)
         obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
         started, started_step = time.perf_counter(), self.step
         metrics: dict[str, float] = {}
         while self.step < cfg.total_steps:
             if stop_after is not None and self.step >= stop_after:
                 return
-            action = self._choose(obs, info, k)
+            action = self._choose(obs, info)
             next_obs, reward, terminated, truncated, next_info = self.env.step(action)
             executed = next_info.get("executed_action", action)
             acted = int(next_info.get("acted_by", AGENT))
@@ -249,9 +236,9 @@ class Trainer:
                 float(reward),
                 next_obs,
                 bool(terminated),
-                advice=(info["advice"], info["advice_valid"]) if self.uses_advice else None,
+                advice=(info["advice"], info["advice_valid"]) if self.stores_advice else None,
                 next_advice=(next_info["advice"], next_info["advice_valid"])
-                if self.uses_advice
+                if self.stores_next_advice
                 else None,
             )
             self.step += 1
@@ -274,28 +261,16 @@ class Trainer:
                 progress.set_postfix(steps_per_s=f"{rate:.0f}", eval=f"{self.last_return:.1f}")
         save_checkpoint(self.checkpoint_path, self._state())
 
-    def _choose(self, obs: np.ndarray, info: dict[str, Any], k: int) -> np.ndarray:
-        """The agent's action; with LEA, maybe commit to the advisor that eq. 5 prefers."""
-        cfg, advice_cfg, space = self.config.agent, self.config.advice, self.action_space
-        if self.step < cfg.warmup_steps:
+    def _choose(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Random during the warm-up and with probability epsilon, else the method's rule."""
+        space, advice_cfg = self.action_space, self.config.advice
+        if self.step < self.config.agent.warmup_steps:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
-        guided = self.guided
-        if guided is not None and guided.committed_advisor is not None:
+        if self.guided is not None and self.guided.committed_advisor is not None:
             return np.zeros(space.shape, np.float32)  # the wrapper executes the advisor's action
         if advice_cfg.epsilon > 0 and self.rng.random() < advice_cfg.epsilon:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
-        if guided is not None and self.rng.random() < advice_cfg.reuse_prob:
-            which = advice_cfg.selection_critic
-            with torch.no_grad():
-                actor = self.agent.actor if which == "online" else self.agent.actor_target
-                student = actor(self.agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
-            best = select_advice(
-                self.agent, obs, info["advice"], info["advice_valid"], student, which
-            )
-            if best < k:
-                guided.commit(best)
-                return np.zeros(space.shape, np.float32)
-        return self.agent.act(obs, self.rng)
+        return self.method.act(self.agent, obs, info, self.guided, self.rng, advice_cfg)
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         cfg = self.config

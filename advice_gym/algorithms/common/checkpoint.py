@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+
+from advice_gym.files import atomic_write
 
 __all__ = ["save_checkpoint", "load_checkpoint", "to_tensors", "to_numpy"]
 
@@ -34,18 +34,9 @@ def to_numpy(value: Any) -> Any:
 
 
 def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
-    """Write ``state`` to ``path`` atomically: a temporary file, fsync, then rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        torch.save(to_tensors(state), tmp)
-        with open(tmp, "rb") as handle:
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``state`` to ``path`` atomically (see :func:`advice_gym.files.atomic_write`)."""
+    tensors = to_tensors(state)
+    atomic_write(path, lambda handle: torch.save(tensors, handle))
 
 
 def load_checkpoint(path: Path) -> dict[str, Any]:

@@ -11,9 +11,18 @@ from pathlib import Path
 from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 __all__ = [
+    "DEFAULT_SELECTION_CRITIC",
+    "LEARNER_PRESETS",
     "AgentConfig",
     "AdviceConfig",
     "AdvisorSpec",
@@ -27,8 +36,19 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+DEFAULT_SELECTION_CRITIC: Literal["target", "online"] = "target"
+"""Which critic picks the advice (eq. 5): the authors' code used the target critic."""
+
+LEARNER_PRESETS: dict[str, dict[str, Any]] = {
+    "ddpg": {"n_critics": 1, "policy_delay": 1, "target_policy_noise": 0.0},
+    "td3": {"n_critics": 2, "policy_delay": 2, "target_policy_noise": 0.2},
+}
+"""DDPG is TD3 with one critic, no policy delay and no target smoothing: ``algorithm`` names
+one of these presets, and any of its keys given explicitly overrides the preset."""
+
+
 class AgentConfig(_Strict):
-    """The off-policy learner (DDPG, or TD3 with ``algorithm="td3"``)."""
+    """The off-policy learner: TD3's update, configured as DDPG or TD3 by ``algorithm``."""
 
     algorithm: Literal["ddpg", "td3"] = "ddpg"
     hidden_sizes: tuple[int, ...] = Field((256, 256), min_length=1)
@@ -41,9 +61,18 @@ class AgentConfig(_Strict):
     critic_lr: float = Field(3e-4, gt=0.0)
     exploration_noise: float = Field(0.1, ge=0.0, description="Gaussian std, fraction of range")
     updates_per_step: int = Field(1, ge=1)
-    policy_delay: int = Field(2, ge=1, description="TD3 only")
-    target_policy_noise: float = Field(0.2, ge=0.0, description="TD3 only")
-    target_noise_clip: float = Field(0.5, ge=0.0, description="TD3 only")
+    n_critics: int = Field(1, ge=1, le=2, description="2: TD3's clipped double Q")
+    policy_delay: int = Field(1, ge=1, description="critic updates per actor update")
+    target_policy_noise: float = Field(0.0, ge=0.0, description="TD3's target smoothing std")
+    target_noise_clip: float = Field(0.5, ge=0.0, description="clip of that noise")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_preset(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        preset = LEARNER_PRESETS.get(str(data.get("algorithm", "ddpg")), {})
+        return {**preset, **data}
 
     @model_validator(mode="after")
     def _sizes_positive(self) -> AgentConfig:
@@ -53,25 +82,39 @@ class AgentConfig(_Strict):
 
 
 class AdvisorSpec(_Strict):
-    """An advisor file, loaded by :func:`adapters.loading.load_advisor`."""
+    """An advisor of the library: a file of a registered format, or a path-less one.
 
-    path: Path
-    format: Literal["native", "sb3", "onnx", "torchrl"] = "native"
+    The format and its options are checked when the library is loaded
+    (:func:`adapters.formats.load_library`, which lists the formats and their options).
+    """
+
+    format: str = "native"
+    path: Path | None = None
     name: str | None = None
+    options: dict[str, Any] = Field(default_factory=dict)
 
 
 class AdviceConfig(_Strict):
     """How advice is used: LEA-V, LEA-P, fine-tuning, or none (plain DDPG/TD3)."""
 
-    method: Literal["none", "lea-v", "lea-p", "finetune"] = "lea-v"
+    method: str = Field("lea-v", description="a key of advice_gym.algorithms.METHODS")
     advisors: tuple[AdvisorSpec, ...] = ()
     random_advisor: bool = True
     commitment: int = Field(5, ge=1, description="C: steps an advisor is followed (sec. 3.8)")
     reuse_prob: float = Field(0.2, ge=0.0, le=1.0, description="chance to consult advice")
-    selection_critic: Literal["target", "online"] = "target"
+    selection_critic: Literal["target", "online"] = DEFAULT_SELECTION_CRITIC
     epsilon: float = Field(0.0, ge=0.0, le=1.0, description="chance of a uniform random action")
     beta_a: float = Field(1.0, ge=0.0, description="LEA-P imitation weight (eq. 2)")
     finetune_from: str | None = Field(None, description="advisor name to initialise the actor")
+
+    @field_validator("method")
+    @classmethod
+    def _known_method(cls, method: str) -> str:
+        from advice_gym.algorithms.methods import METHODS
+
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
+        return method
 
 
 class TrainConfig(_Strict):

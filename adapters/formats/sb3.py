@@ -14,8 +14,9 @@ SAC           ``actor.latent_pi.*`` + ``actor.mu``        ``tanh(mu(latent))``, 
 PPO, A2C      ``mlp_extractor.policy_net.*`` + ``action_net``   the mean, clipped
 ============  ==========================================  =========================
 
-The action bounds come from the environment (squashed actions are declared as ``Box(-1, 1)``
-and :class:`~advice_gym.GuidedEnv` rescales them, which is SB3's ``unscale_action``).
+Squashed actions are declared as ``Box(-1, 1)`` and mapped onto the bounds saved in the zip
+(the source task's), which is SB3's ``unscale_action``: the advice is ``model.predict``, then
+clipped to the target's bounds (see :mod:`advice_gym.advisors.library`).
 ``VecNormalize`` statistics are read from their pickle by a restricted unpickler that builds
 numpy arrays and inert records only.
 """
@@ -128,6 +129,7 @@ def load_sb3_advisor(
         output_activation="tanh" if squashed else "identity",
         observation_transform=transform,
         action_space=spaces.Box(-1.0, 1.0, action_space.shape) if squashed else None,
+        source_action_space=_saved_bounds(path, data, action_space),
         metadata={"source": "stable-baselines3", "file": str(path), "family": family},
     )
 
@@ -186,6 +188,23 @@ def _check_space(path: Path, data: dict[str, Any], key: str, space: spaces.Box) 
         raise AdvisorFileError(
             path, f"the model's {what} shape is {shape} but the environment's is {space.shape}"
         )
+
+
+def _saved_bounds(path: Path, data: dict[str, Any], space: spaces.Box) -> spaces.Box | None:
+    """The action bounds saved in ``data`` (SB3 writes them as numpy's text), or None."""
+    entry = data.get("action_space")
+    if not isinstance(entry, dict) or "low" not in entry or "high" not in entry:
+        return None  # older files: the target's bounds are taken for the source's
+    try:
+        low, high = (
+            np.array(str(entry[key]).replace("[", " ").replace("]", " ").split(), dtype=np.float32)
+            for key in ("low", "high")
+        )
+        return spaces.Box(low.reshape(space.shape), high.reshape(space.shape), space.shape)
+    except ValueError as exc:
+        raise AdvisorFileError(
+            path, f"its saved action bounds {entry['low']!r} and {entry['high']!r} are unreadable"
+        ) from exc
 
 
 def _family(path: Path, state: dict[str, Any]) -> str:

@@ -3,8 +3,8 @@
 Any graph with one input (the observation batch) and one output (the action batch) will do.
 Names and shapes are read from the graph and checked against the env's spaces. For the
 actor of a TD3 or SAC model exported as Stable-Baselines3 documents (output in ``[-1, 1]``),
-pass ``squashed=True``: the advisor then declares ``Box(-1, 1)`` and
-:class:`~advice_gym.GuidedEnv` rescales to the env's bounds. Normalisation statistics are not
+pass ``squashed=True``: the advisor then declares ``Box(-1, 1)``, mapped onto the source
+task's bounds (``source_action_space``, by default the env's). Normalisation statistics are not
 part of such graphs: pass them as ``observation_transform``.
 """
 
@@ -39,6 +39,8 @@ class OnnxAdvisor:
         action_space: the env's action space.
         name: the advisor's name (default: the file's stem).
         squashed: the graph outputs actions in ``[-1, 1]`` (SB3's TD3/SAC export).
+        source_action_space: the action bounds of the task the graph was trained on (see
+            :mod:`advice_gym.advisors.library` for what advice means); default: the env's.
         observation_transform: applied to the observation batch first.
         threads: ONNX Runtime intra-op threads (1 keeps it off the env's cores).
 
@@ -55,6 +57,7 @@ class OnnxAdvisor:
         action_space: spaces.Box,
         name: str | None = None,
         squashed: bool = False,
+        source_action_space: spaces.Box | None = None,
         observation_transform: Callable[[Any], Any] | None = None,
         threads: int = 1,
     ) -> None:
@@ -92,6 +95,7 @@ class OnnxAdvisor:
         self._fixed_batch = inputs[0].shape[0] if isinstance(inputs[0].shape[0], int) else None
         self._name = name or self.path.stem
         self.action_space = spaces.Box(-1.0, 1.0, action_space.shape) if squashed else None
+        self.source_action_space = source_action_space
         self.observation_transform = observation_transform
 
     @property

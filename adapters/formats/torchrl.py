@@ -52,7 +52,8 @@ def load_torchrl_advisor(
         kind: ``"mlp"`` or ``"tanh_normal"`` (see the module docstring).
         activation: the MLP's hidden activation (TorchRL's ``MLP`` default is ``Tanh``).
         output_activation: ``kind="mlp"`` only: the activation after the last layer.
-        low, high: ``kind="tanh_normal"``: the distribution's bounds (default: the env's).
+        low, high: ``kind="tanh_normal"``: the distribution's bounds, the source task's
+            action bounds (default: the env's).
         name: the advisor's name.
     """
     torch = require("torch", "torchrl", "Loading TorchRL advisors")
@@ -73,14 +74,14 @@ def load_torchrl_advisor(
                 f"for {act_size} actions, this one gives {weights[-1].shape[1]}",
             )
         weights[-1], biases[-1] = weights[-1][:, :act_size], biases[-1][:act_size]
-        declared = _declared_bounds(action_space, low, high)
         return MLPAdvisor(
             weights,
             biases,
             name=name or label.stem,
             activation=activation,
             output_activation="tanh",
-            action_space=declared,
+            action_space=spaces.Box(-1.0, 1.0, action_space.shape),
+            source_action_space=_bounds_box(action_space, low, high),
             metadata={"source": "torchrl", "kind": kind},
         )
     if kind != "mlp":
@@ -147,20 +148,14 @@ def _mlp_layers(label: Path, state: dict[str, np.ndarray]) -> tuple[list[Any], l
     return weights, biases
 
 
-def _declared_bounds(
+def _bounds_box(
     action_space: spaces.Box, low: ArrayLike | None, high: ArrayLike | None
 ) -> spaces.Box:
-    """Bounds to declare for ``tanh(loc)`` so that GuidedEnv's rescaling gives TanhNormal's.
-
-    TanhNormal maps ``t`` in ``[-1, 1]`` to ``low + (high - low) * (t + 1) / 2``; GuidedEnv
-    maps a declared ``[L, H]`` linearly onto the env's ``[le, he]``. Solving for ``L``, ``H``
-    makes the two maps agree.
-    """
-    le, he = action_space.low.astype(np.float64), action_space.high.astype(np.float64)
-    lo = le if low is None else np.broadcast_to(np.asarray(low, dtype=np.float64), le.shape)
-    hi = he if high is None else np.broadcast_to(np.asarray(high, dtype=np.float64), he.shape)
-    if not np.all(np.isfinite([lo, hi, le, he])) or np.any(hi <= lo):
-        raise ValueError("TanhNormal bounds and the env's action bounds must be finite, low < high")
-    lower = -1.0 - 2.0 * (lo - le) / (hi - lo)
-    upper = lower + 2.0 * (he - le) / (hi - lo)
-    return spaces.Box(lower.astype(np.float32), upper.astype(np.float32), action_space.shape)
+    """TanhNormal's ``[low, high]`` (each defaulting to the env's), checked and broadcast."""
+    lo = action_space.low if low is None else np.asarray(low, dtype=np.float64)
+    hi = action_space.high if high is None else np.asarray(high, dtype=np.float64)
+    lo = np.broadcast_to(lo, action_space.shape).astype(np.float32)
+    hi = np.broadcast_to(hi, action_space.shape).astype(np.float32)
+    if not np.all(np.isfinite([lo, hi])) or np.any(hi <= lo):
+        raise ValueError(f"TanhNormal bounds must be finite with low < high, got {lo} and {hi}")
+    return spaces.Box(lo, hi, action_space.shape)

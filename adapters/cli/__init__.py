@@ -1,0 +1,77 @@
+"""The ``advice-gym`` command line: one module per command, one place for user errors.
+
+Every user error (a bad configuration, advisor spec or file, an unknown env id, a missing
+extra) ends with one line on stderr and exit status 2; ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from adapters.cli import tasks, train
+
+__all__ = ["build_parser", "main", "user_errors"]
+
+COMMANDS = (tasks, train)
+"""The command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``."""
+
+
+def user_errors() -> tuple[type[BaseException], ...]:
+    """The exception types that mean bad input rather than a bug."""
+    import gymnasium
+
+    from adapters.formats import AdvisorSpecError
+    from advice_gym.errors import AdvisorError, AdvisorFileError
+
+    errors: list[type[BaseException]] = [
+        AdvisorSpecError,
+        AdvisorFileError,
+        AdvisorError,
+        gymnasium.error.Error,
+        ImportError,
+        OSError,
+        ValueError,
+    ]
+    return tuple(errors)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``advice-gym``."""
+    parser = argparse.ArgumentParser(
+        prog="advice-gym", description="Reinforcement learning from unreliable advice."
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    commands = parser.add_subparsers(dest="command", required=True)
+    for command in COMMANDS:
+        sub = command.add_parser(commands)
+        sub.add_argument(
+            "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks"
+        )
+        sub.set_defaults(handler=command.run)
+    return parser
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip() or type(exc).__name__
+    return "; ".join(part.strip() for part in text.splitlines() if part.strip())
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit status (2 for a user error)."""
+    args = build_parser().parse_args(argv)
+    if args.debug:
+        return int(args.handler(args))
+    try:
+        return int(args.handler(args))
+    except KeyboardInterrupt:
+        print("advice-gym: interrupted (a training run keeps its last checkpoint)", file=sys.stderr)
+        return 130
+    except user_errors() as exc:
+        print(f"advice-gym: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

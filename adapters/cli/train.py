@@ -1,0 +1,120 @@
+"""``advice-gym train``: one training run, from a YAML configuration and flags."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+__all__ = ["add_parser", "run", "load_run_library"]
+
+
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Add the ``train`` command to ``commands`` (an argparse subparsers object)."""
+    from adapters.formats import FORMATS
+    from advice_gym.algorithms.methods import METHODS
+
+    parser: argparse.ArgumentParser = commands.add_parser(
+        "train",
+        help="train with one of the methods (" + ", ".join(METHODS) + ")",
+        description="Train a student on a target task, with or without advice.",
+    )
+    parser.add_argument("--config", type=str, help="a YAML configuration file")
+    parser.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a configuration value, e.g. --set agent.batch_size=128",
+    )
+    parser.add_argument(
+        "--env-id", help="the target task: any Gymnasium id, dm_control/..., or advice_gym/..."
+    )
+    parser.add_argument(
+        "--method",
+        choices=list(METHODS),
+        help="; ".join(f"{m.name}: {m.description}" for m in METHODS.values()),
+    )
+    parser.add_argument("--steps", type=int, help="total environment steps")
+    parser.add_argument("--seed", type=int)
+    parser.add_argument("--out", help="output folder")
+    parser.add_argument(
+        "--advisor",
+        action="append",
+        metavar="PATH[:FORMAT][,KEY=VALUE...]",
+        help=(
+            "an advisor: a file of format "
+            + ", ".join(f for f, spec in FORMATS.items() if spec.needs_path)
+            + " (default native), or 'random'; options and name= after commas, e.g. "
+            "policy.onnx:onnx,squashed=true,name=expert"
+        ),
+    )
+    parser.add_argument("--zoo", metavar="TARGET", help="add the shipped advisors, e.g. Hopper")
+    parser.add_argument("--restart", action="store_true", help="ignore an existing checkpoint")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def _overrides(args: argparse.Namespace) -> dict[str, object]:
+    import yaml
+
+    from advice_gym.algorithms import ConfigError
+
+    overrides: dict[str, object] = {}
+    for item in args.set or []:
+        if "=" not in item:
+            raise ConfigError(f"--set expects KEY=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        overrides[key.strip()] = yaml.safe_load(value)
+    for flag, key in (
+        ("env_id", "env_id"),
+        ("method", "advice.method"),
+        ("steps", "total_steps"),
+        ("seed", "seed"),
+        ("out", "out_dir"),
+    ):
+        if getattr(args, flag) is not None:
+            overrides[key] = getattr(args, flag)
+    if args.quiet:
+        overrides["progress"] = False
+    return overrides
+
+
+def load_run_library(
+    config: Any, extra_specs: list[dict[str, Any]], zoo: str | None = None
+) -> list[Any]:
+    """The advisors of a run: the configuration's, then ``extra_specs``, then the zoo's."""
+    from gymnasium.spaces import Box
+
+    from adapters.formats import load_library
+    from advice_gym.algorithms import make_env
+
+    probe = make_env(config.env_id, **config.env_kwargs)
+    obs_space, act_space = probe.observation_space, probe.action_space
+    probe.close()
+    if not isinstance(obs_space, Box) or not isinstance(act_space, Box):
+        raise ValueError(f"{config.env_id}: the trainer needs Box observation and action spaces")
+    specs = [spec.model_dump() for spec in config.advice.advisors] + extra_specs
+    advisors: list[Any] = load_library(specs, obs_space, act_space)
+    if zoo:
+        from advice_gym.zoo import load_zoo
+
+        advisors += load_zoo(zoo)
+    return advisors
+
+
+def run(args: argparse.Namespace) -> int:
+    """Train, then print where the outputs went."""
+    import adapters.source_tasks  # noqa: F401  (registers the advice_gym/... source tasks)
+    from adapters.formats import parse_advisor_argument
+    from advice_gym.algorithms import Trainer, load_config
+
+    config = load_config(args.config, _overrides(args))
+    extra = [parse_advisor_argument(text) for text in args.advisor or []]
+    advisors = load_run_library(config, extra, args.zoo)
+    result = Trainer(config, advisors).run(resume=not args.restart)
+    print(f"final evaluation return: {result.final_return:.1f} after {result.steps} steps")
+    print(f"metrics:    {result.metrics_csv}")
+    print(f"checkpoint: {result.checkpoint}")
+    print(f"student:    {result.student} (load with advice_gym.load_actor)")
+    if config.tensorboard:
+        print(f"tensorboard: tensorboard --logdir {result.out_dir / 'tensorboard'}")
+    return 0

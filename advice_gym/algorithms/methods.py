@@ -1,0 +1,167 @@
+"""The table of training methods: each declared once, with everything the trainer needs.
+
+A :class:`Method` names its learner class, how many advisors it takes, whether it runs on a
+:class:`~advice_gym.GuidedEnv`, what its transitions store besides ``(s, a, r, s', done)``,
+its acting rule, and the learner's options drawn from the configuration. The configuration's
+``advice.method`` choices and the command line's ``--method`` derive from :data:`METHODS`, so
+adding a method is one :func:`register_method` call.
+
+    >>> sorted(METHODS)
+    ['finetune', 'lea-p', 'lea-v', 'none']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from advice_gym.advisors.base import Advisor
+from advice_gym.advisors.mlp import MLPAdvisor
+from advice_gym.algorithms.common.config import AdviceConfig
+from advice_gym.algorithms.lea import LEAP, LEAV, lea_act
+from advice_gym.algorithms.td3 import TD3
+from advice_gym.guided_env import GuidedEnv
+
+__all__ = ["METHODS", "ActingRule", "Method", "register_method", "student_act"]
+
+ActingRule = Callable[
+    [
+        TD3,
+        np.ndarray,
+        dict[str, Any],
+        "GuidedEnv[Any, Any] | None",
+        np.random.Generator,
+        AdviceConfig,
+    ],
+    np.ndarray,
+]
+"""``act(agent, obs, info, guided_env, rng, advice_config) -> action``.
+
+Called after the warm-up, outside commitments and epsilon-random steps; ``info`` is the info
+that came with ``obs`` (with ``info["advice"]`` on a GuidedEnv)."""
+
+
+def student_act(
+    agent: TD3,
+    obs: np.ndarray,
+    info: dict[str, Any],
+    guided: GuidedEnv[Any, Any] | None,
+    rng: np.random.Generator,
+    advice: AdviceConfig,
+) -> np.ndarray:
+    """The student's action with its exploration noise (DDPG's acting rule)."""
+    return agent.act(obs, rng)
+
+
+def _finetune_from(agent: TD3, advisors: Sequence[Advisor], advice: AdviceConfig) -> None:
+    """Initialise the actor (and its target) from the advisor ``advice.finetune_from``."""
+    name = advice.finetune_from or ""
+    chosen = [a for a in advisors if a.name == name]
+    if not chosen:
+        raise ValueError(f"finetune_from={name!r}: no such advisor in {[a.name for a in advisors]}")
+    if not isinstance(chosen[0], MLPAdvisor):
+        raise ValueError(f"finetune_from={name!r}: fine-tuning needs an MLP advisor")
+    agent.actor.load_advisor(chosen[0])
+    agent.actor_target.load_state_dict(agent.actor.state_dict())
+
+
+def _no_options(advice: AdviceConfig) -> dict[str, Any]:
+    return {}
+
+
+@dataclass(frozen=True)
+class Method:
+    """A training method.
+
+    Attributes:
+        name: what ``advice.method`` calls it.
+        description: one line for help texts.
+        learner: the learner class (a :class:`~advice_gym.algorithms.td3.TD3`).
+        act: the acting rule.
+        guided: train on a :class:`~advice_gym.GuidedEnv` holding the advisors.
+        min_advisors, max_advisors: how many advisors it takes (``None``: no limit).
+        stores: what transitions keep besides ``(s, a, r, s', done)``: ``"advice"`` (at
+            ``s``) and/or ``"next_advice"`` (at ``s'``).
+        learner_options: the learner's keyword arguments from the advice configuration.
+        prepare: called once with the new learner and the advisors (e.g. to copy weights).
+    """
+
+    name: str
+    description: str
+    learner: type[TD3]
+    act: ActingRule = student_act
+    guided: bool = False
+    min_advisors: int = 0
+    max_advisors: int | None = None
+    stores: frozenset[str] = field(default_factory=frozenset)
+    learner_options: Callable[[AdviceConfig], Mapping[str, Any]] = _no_options
+    prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
+
+    def check_library(self, advisors: Sequence[Advisor]) -> None:
+        """Raise a ``ValueError`` naming the method when the library has too few or too many."""
+        n = len(advisors)
+        if n < self.min_advisors:
+            raise ValueError(
+                f"method {self.name!r} needs at least {self.min_advisors} advisor(s), got {n}"
+            )
+        if self.max_advisors is not None and n > self.max_advisors:
+            raise ValueError(
+                f"method {self.name!r} takes at most {self.max_advisors} advisor(s), got {n}: "
+                f"{[a.name for a in advisors]}"
+            )
+
+
+METHODS: dict[str, Method] = {}
+"""The registered methods, by name."""
+
+
+def register_method(method: Method) -> Method:
+    """Add ``method`` to :data:`METHODS` (a name may be registered once)."""
+    if method.name in METHODS:
+        raise ValueError(f"a method named {method.name!r} is already registered")
+    unknown = set(method.stores) - {"advice", "next_advice"}
+    if unknown:
+        raise ValueError(f"method {method.name!r}: unknown stored fields {sorted(unknown)}")
+    METHODS[method.name] = method
+    return method
+
+
+register_method(Method("none", "DDPG or TD3 without advice", TD3))
+register_method(
+    Method(
+        "finetune",
+        "DDPG or TD3 with the actor initialised from one advisor (advice.finetune_from)",
+        TD3,
+        min_advisors=1,
+        prepare=_finetune_from,
+    )
+)
+register_method(
+    Method(
+        "lea-v",
+        "LEA-V: eq. 5 acting, the Bellman target maximised over the next-state advice (eq. 6)",
+        LEAV,
+        act=lea_act,
+        guided=True,
+        min_advisors=1,
+        stores=frozenset({"next_advice"}),
+    )
+)
+register_method(
+    Method(
+        "lea-p",
+        "LEA-P: eq. 5 acting, DDPG's actor loss plus beta_A times imitation of the best advice",
+        LEAP,
+        act=lea_act,
+        guided=True,
+        min_advisors=1,
+        stores=frozenset({"advice"}),
+        learner_options=lambda advice: {
+            "beta_a": advice.beta_a,
+            "selection_critic": advice.selection_critic,
+        },
+    )
+)
