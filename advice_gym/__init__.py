@@ -7,6 +7,7 @@ the info dict and can follow one advisor for a few steps (commitment), and the
 
 from advice_gym.advisors import (
     Advisor,
+    AdvisorLibrary,
     CallableAdvisor,
     Compose,
     FlattenDict,
@@ -20,12 +21,14 @@ from advice_gym.advisors import (
     save_actor,
 )
 from advice_gym.errors import AdvisorError, AdvisorFileError
-from advice_gym.guided_env import AGENT, GuidedEnv, request_commitments
+from advice_gym.guided_env import AGENT, NO_ACTION, GuidedEnv, request_commitments
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AGENT",
+    "NO_ACTION",
+    "AdvisorLibrary",
     "Advisor",
     "AdvisorError",
     "AdvisorFileError",

@@ -85,6 +85,7 @@ def user_cache_dir(*parts: str) -> Path:
     else:
         base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
         root = Path(base) / "advice-gym"
+    root.mkdir(mode=0o700, parents=True, exist_ok=True)
     folder = root.joinpath(*parts)
     folder.mkdir(mode=0o700, parents=True, exist_ok=True)
     return folder

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import subprocess
+import sys
 import warnings
 
 import gymnasium as gym
@@ -63,3 +65,184 @@ def test_bad_configuration_exits_with_status_2(tmp_path, capsys):
     assert main(["train", "--set", "agent.batch_size=0", "--out", str(tmp_path)]) == 2
     assert "agent.batch_size" in capsys.readouterr().err
     assert main(["train", "--set", "oops"]) == 2
+
+
+def _run_cli(*args: str, cwd=None) -> subprocess.CompletedProcess[str]:
+    """The command line in a fresh process, as a user runs it."""
+    return subprocess.run(
+        [sys.executable, "-m", "adapters.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
+
+
+def test_train_on_a_source_task_from_a_fresh_process(tmp_path):
+    run = _run_cli(
+        "train",
+        "--env-id",
+        "advice_gym/HopperBigFoot-v0",
+        "--method",
+        "none",
+        "--steps",
+        "200",
+        "--set",
+        "eval_every=200",
+        "--set",
+        "eval_episodes=1",
+        "--set",
+        "agent.warmup_steps=100",
+        "--set",
+        "agent.batch_size=32",
+        "--set",
+        "agent.hidden_sizes=[16]",
+        "--set",
+        "tensorboard=false",
+        "--out",
+        str(tmp_path / "run"),
+        "--quiet",
+        cwd=tmp_path,
+    )
+    assert run.returncode == 0, run.stderr
+    assert "final evaluation return" in run.stdout
+    assert run.stderr == ""  # a clean run prints no warning
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_every_listed_task_resolves_on_the_command_line():
+    from adapters.cli.train import make_target_env
+    from adapters.source_tasks import SOURCE_TASKS
+
+    for task in SOURCE_TASKS:
+        env = make_target_env(task.id)
+        assert env.action_space.shape, task.id
+        env.close()
+
+
+def test_a_clean_halfcheetah_source_task_run_prints_no_warning(tmp_path):
+    """MuJoCo's settotalmass deprecation and torch's requires_grad warning are gone."""
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-W",
+            "error::UserWarning",
+            "-m",
+            "adapters.cli",
+            "train",
+            "--env-id",
+            "advice_gym/HalfCheetahGravityHalf-v0",
+            "--method",
+            "lea-p",
+            "--advisor",
+            "random",
+            "--steps",
+            "150",
+            "--set",
+            "eval_every=150",
+            "--set",
+            "eval_episodes=1",
+            "--set",
+            "agent.warmup_steps=50",
+            "--set",
+            "agent.batch_size=32",
+            "--set",
+            "agent.hidden_sizes=[16]",
+            "--set",
+            "tensorboard=false",
+            "--out",
+            str(tmp_path / "run"),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    assert "warning" not in (run.stdout + run.stderr).lower()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_random_only_libraries_from_the_command_line(tmp_path):
+    code = main(
+        [
+            "train",
+            "--env-id",
+            "Pendulum-v1",
+            "--method",
+            "lea-v",
+            "--advisor",
+            "random",
+            "--advisor",
+            "random",
+            "--advisor",
+            "random,name=noise",
+            "--set",
+            "advice.random_advisor=false",
+            "--steps",
+            "200",
+            "--set",
+            "eval_every=200",
+            "--set",
+            "eval_episodes=1",
+            "--set",
+            "agent.warmup_steps=50",
+            "--set",
+            "agent.batch_size=32",
+            "--set",
+            "tensorboard=false",
+            "--out",
+            str(tmp_path / "run"),
+            "--quiet",
+        ]
+    )
+    assert code == 0
+    (row,) = csv.DictReader((tmp_path / "run" / "metrics.csv").open())
+    assert {"acted_random-1", "acted_random-2", "acted_noise", "acted_student"} <= set(row)
+    assert "acted_random" not in row
+
+
+def _broken_native(tmp_path) -> str:
+    path = tmp_path / "broken.safetensors"
+    path.write_bytes(b"\x00" * 5)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--advisor", "x.zip:badfmt"], "unknown format 'badfmt'"),
+        (["--advisor", "/missing.zip:sb3"], "/missing.zip: does not exist"),
+        (["--advisor", "x.onnx:onnx,squash=true"], "has no option 'squash'"),
+        (["--advisor", "random,oops"], "KEY=VALUE"),
+        (["--advisor", "BROKEN"], "broken.safetensors"),
+        (["--env-id", "NoSuchTask-v0"], "NoSuchTask"),
+        (["--env-id", "advice_gym/NoSuchTask-v0"], "NoSuchTask"),
+        (["--config", "/missing.yaml"], "cannot read configuration /missing.yaml"),
+        (["--set", "agent.batch_size=0"], "agent.batch_size"),
+        (["--set", "oops"], "--set expects KEY=VALUE"),
+        (["--set", "agent.bogus=1"], "agent.bogus: unknown key"),
+        (["--method", "lea-v", "--set", "advice.random_advisor=false"], "needs at least 1"),
+        (["--method", "finetune"], "finetune_from"),
+        (["--zoo", "Nothing"], "no advisors for 'Nothing'"),
+    ],
+)
+def test_user_errors_are_one_line_and_status_2(tmp_path, capsys, args, message):
+    args = [_broken_native(tmp_path) if a == "BROKEN" else a for a in args]
+    if "--method" not in args:
+        args = [*args, "--method", "none"] if "--advisor" not in args else args
+    code = main(["train", *args, "--steps", "10", "--out", str(tmp_path / "run"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("advice-gym: error: ")
+    assert "Traceback" not in err
+
+
+def test_a_user_error_in_a_fresh_process_has_no_traceback_unless_debug(tmp_path):
+    run = _run_cli("train", "--advisor", "/missing.zip:sb3", cwd=tmp_path)
+    assert run.returncode == 2
+    assert run.stderr.strip() == "advice-gym: error: /missing.zip: does not exist"
+    debug = _run_cli("train", "--debug", "--advisor", "/missing.zip:sb3", cwd=tmp_path)
+    assert debug.returncode == 1 and "Traceback" in debug.stderr

@@ -13,6 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 from advice_gym import (
     AGENT,
+    NO_ACTION,
     AdvisorError,
     CallableAdvisor,
     GuidedEnv,
@@ -405,3 +406,61 @@ def test_random_advisor_rows_follow_reset_seed(hopper):
     _, b = env.reset(seed=9)
     np.testing.assert_array_equal(a["advice"], b["advice"])
     assert not np.array_equal(a["advice"][0], a["advice"][1])  # independent streams
+
+
+def test_reset_info_carries_every_step_key_with_values_no_advisor_has(hopper):
+    env = GuidedEnv(hopper, [constant("a", 0.1)])
+    _, reset_info = env.reset(seed=0)
+    _, _, _, _, step_info = env.step(env.action_space.sample())
+    added = set(step_info) & ADDED_KEYS
+    assert added <= set(reset_info)
+    assert reset_info["acted_by"] == NO_ACTION and NO_ACTION not in (AGENT, 0, 1)
+    assert np.isnan(reset_info["executed_action"]).all()
+    assert reset_info["executed_action"].shape == step_info["executed_action"].shape
+
+
+def _short_guided_hopper() -> GuidedEnv:
+    return GuidedEnv(
+        gym.wrappers.TimeLimit(gym.make("Hopper-v5"), max_episode_steps=9),
+        [make_mlp("mlp"), constant("a", 0.3)],
+        commitment=3,
+    )
+
+
+def _count_acted_by(acted_by: np.ndarray, counts: np.ndarray, mask: np.ndarray) -> None:
+    """Add the steps of ``acted_by`` (one entry per env, masked) to ``counts`` (K + 1,)."""
+    for value in np.asarray(acted_by)[mask]:
+        if value >= AGENT:  # NO_ACTION (-2) marks a reset's info: nothing was executed
+            counts[value] += 1  # AGENT (-1) is the last slot, as in act_counts
+
+
+@pytest.mark.parametrize("vector_cls", [gym.vector.SyncVectorEnv, gym.vector.AsyncVectorEnv])
+@pytest.mark.parametrize(
+    "mode", [gym.vector.AutoresetMode.NEXT_STEP, gym.vector.AutoresetMode.SAME_STEP]
+)
+def test_acted_by_counts_equal_act_counts_over_many_autoresets(vector_cls, mode):
+    envs = vector_cls([_short_guided_hopper for _ in range(3)], autoreset_mode=mode)
+    counts = np.zeros(3 + 1, dtype=np.int64)
+    resets = 0
+    try:
+        envs.reset(seed=0)
+        rng = np.random.default_rng(0)
+        for t in range(200):
+            if t % 4 == 0:
+                request_commitments(envs, [int(k) for k in rng.integers(-1, 3, size=3)])
+            _, _, terminated, truncated, info = envs.step(envs.action_space.sample())
+            done = terminated | truncated
+            assert info["_acted_by"].all()  # every info has the key: no filled-in zeros
+            if mode == gym.vector.AutoresetMode.SAME_STEP and done.any():
+                # the finished steps' own infos; the infos in their place are the resets'
+                _count_acted_by(info["final_info"]["acted_by"], counts, done)
+                _count_acted_by(info["acted_by"], counts, ~done)
+            else:
+                _count_acted_by(info["acted_by"], counts, np.ones(3, dtype=bool))
+            resets += int(done.sum())
+        expected = np.sum(envs.get_attr("act_counts"), axis=0)
+    finally:
+        envs.close()
+    assert resets >= 40  # many autoresets
+    np.testing.assert_array_equal(counts, expected)
+    assert counts[:3].sum() > 0 and counts[-1] > 0

@@ -179,3 +179,43 @@ def test_bad_files_get_clear_errors(trained, tmp_path):
         archive.writestr("data", "{}")
     with pytest.raises(AdvisorFileError, match=r"no \['policy.pth'\]"):
         load_sb3_advisor(no_policy, **spaces_)
+
+
+def _pendulum(low: float, high: float) -> gym.Env:
+    env = gym.make("Pendulum-v1")  # torques in [-2, 2]
+    if (low, high) == (-2.0, 2.0):
+        return env
+    return gym.wrappers.RescaleAction(env, np.float32(low), np.float32(high))
+
+
+@pytest.mark.parametrize(
+    ("source", "target"),
+    [((-2.0, 2.0), (-4.0, 4.0)), ((-1.0, 1.0), (-2.0, 2.0)), ((-2.0, 2.0), (-1.0, 1.0))],
+    ids=["wider-target", "wider-source-units", "narrower-target"],
+)
+def test_advice_is_predict_in_the_sources_units_clipped_to_the_target(tmp_path, source, target):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = sb3.TD3(
+            "MlpPolicy",
+            _pendulum(*source),
+            learning_starts=50,
+            seed=0,
+            verbose=0,
+            policy_kwargs={"net_arch": [16]},
+        )
+        model.learn(120)
+    model.save(tmp_path / "td3.zip")
+    target_env = _pendulum(*target)
+    advisor = load_sb3_advisor(
+        tmp_path / "td3.zip",
+        observation_space=target_env.observation_space,
+        action_space=target_env.action_space,
+    )
+    assert advisor.source_action_space.high.tolist() == [source[1]]
+    env = GuidedEnv(target_env, [advisor], random_advisor=False)
+    obs, info = env.reset(seed=0)
+    for _ in range(30):
+        expected = np.clip(model.predict(obs, deterministic=True)[0], *target)
+        np.testing.assert_allclose(info["advice"][0], expected, rtol=1e-5, atol=1e-6)
+        obs, _, _, _, info = env.step(env.action_space.sample())

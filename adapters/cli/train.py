@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-__all__ = ["add_parser", "run", "load_run_library"]
+__all__ = ["add_parser", "load_run_library", "make_target_env", "run"]
 
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
@@ -78,6 +78,15 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
     return overrides
 
 
+def make_target_env(env_id: str, **kwargs: Any) -> Any:
+    """Any env id the command line accepts: Gymnasium's, ``dm_control/...`` and every source
+    task that ``advice-gym tasks`` lists (``advice_gym/...``)."""
+    import adapters.source_tasks  # noqa: F401  (registers the advice_gym/... source tasks)
+    from advice_gym.algorithms import make_env
+
+    return make_env(env_id, **kwargs)
+
+
 def load_run_library(
     config: Any, extra_specs: list[dict[str, Any]], zoo: str | None = None
 ) -> list[Any]:
@@ -85,9 +94,8 @@ def load_run_library(
     from gymnasium.spaces import Box
 
     from adapters.formats import load_library
-    from advice_gym.algorithms import make_env
 
-    probe = make_env(config.env_id, **config.env_kwargs)
+    probe = make_target_env(config.env_id, **config.env_kwargs)
     obs_space, act_space = probe.observation_space, probe.action_space
     probe.close()
     if not isinstance(obs_space, Box) or not isinstance(act_space, Box):
@@ -103,14 +111,16 @@ def load_run_library(
 
 def run(args: argparse.Namespace) -> int:
     """Train, then print where the outputs went."""
-    import adapters.source_tasks  # noqa: F401  (registers the advice_gym/... source tasks)
     from adapters.formats import parse_advisor_argument
     from advice_gym.algorithms import Trainer, load_config
 
     config = load_config(args.config, _overrides(args))
     extra = [parse_advisor_argument(text) for text in args.advisor or []]
     advisors = load_run_library(config, extra, args.zoo)
-    result = Trainer(config, advisors).run(resume=not args.restart)
+    trainer = Trainer(
+        config, advisors, env_factory=lambda: make_target_env(config.env_id, **config.env_kwargs)
+    )
+    result = trainer.run(resume=not args.restart)
     print(f"final evaluation return: {result.final_return:.1f} after {result.steps} steps")
     print(f"metrics:    {result.metrics_csv}")
     print(f"checkpoint: {result.checkpoint}")

@@ -6,8 +6,10 @@ from advice_gym.advisors.base import (
     SeedableAdvisor,
     TorchModuleAdvisor,
     advisor_action_space,
+    advisor_source_space,
     as_advisor,
 )
+from advice_gym.advisors.library import AdvisorLibrary
 from advice_gym.advisors.mlp import ACTIVATIONS, MLPAdvisor, MLPStack
 from advice_gym.advisors.native import load_actor, read_actor_metadata, save_actor
 from advice_gym.advisors.random import RandomAdvisor
@@ -16,6 +18,7 @@ from advice_gym.advisors.transforms import Compose, FlattenDict, Normalize, acti
 __all__ = [
     "ACTIVATIONS",
     "Advisor",
+    "AdvisorLibrary",
     "CallableAdvisor",
     "Compose",
     "FlattenDict",
@@ -27,6 +30,7 @@ __all__ = [
     "TorchModuleAdvisor",
     "action_rescaling",
     "advisor_action_space",
+    "advisor_source_space",
     "as_advisor",
     "load_actor",
     "read_actor_metadata",

@@ -1,0 +1,105 @@
+"""The method table: one entry per method, DDPG as configured TD3, one default per choice."""
+
+from __future__ import annotations
+
+import csv
+import inspect
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from adapters.cli import build_parser  # noqa: E402
+from advice_gym import CallableAdvisor  # noqa: E402
+from advice_gym.algorithms import (  # noqa: E402
+    LEAP,
+    METHODS,
+    TD3,
+    AdviceConfig,
+    AgentConfig,
+    ConfigError,
+    Method,
+    Trainer,
+    load_config,
+    register_method,
+)
+from advice_gym.algorithms.methods import student_act  # noqa: E402
+
+PENDULUM = gym.make("Pendulum-v1")
+
+
+def _subcommand(parser, name):
+    sub = next(a for a in parser._actions if a.dest == "command")
+    return sub.choices[name]
+
+
+def test_the_cli_and_the_configuration_take_their_choices_from_the_table():
+    method = next(a for a in _subcommand(build_parser(), "train")._actions if a.dest == "method")
+    assert list(method.choices) == list(METHODS)
+    with pytest.raises(ConfigError, match=r"advice.method.*unknown method 'lea-q'"):
+        load_config(overrides={"advice.method": "lea-q"})
+
+
+def test_a_new_method_is_one_entry(tmp_path):
+    """A toy method: DDPG that acts with the first advisor's advice half of the time."""
+
+    def half_advice(agent, obs, info, guided, rng, advice):
+        if rng.random() < 0.5:
+            guided.commit(0)
+        return agent.act(obs, rng)
+
+    register_method(Method("toy", "a toy", TD3, act=half_advice, guided=True, min_advisors=1))
+    try:
+        config = load_config(
+            overrides={
+                "env_id": "Pendulum-v1",
+                "total_steps": 300,
+                "eval_every": 300,
+                "eval_episodes": 1,
+                "out_dir": str(tmp_path),
+                "progress": False,
+                "tensorboard": False,
+                "advice.method": "toy",
+                "advice.commitment": 1,
+                "agent.hidden_sizes": [16],
+                "agent.batch_size": 32,
+                "agent.warmup_steps": 100,
+            }
+        )
+        zero = CallableAdvisor(lambda obs: np.zeros((len(obs), 1)), name="zero")
+        result = Trainer(config, [zero]).run()
+        (row,) = csv.DictReader(result.metrics_csv.open())
+        assert 0.3 < float(row["acted_zero"]) < 0.7  # about half the steps after the warm-up
+        with pytest.raises(ValueError, match="needs at least 1 advisor"):
+            Trainer(config, [])
+    finally:
+        del METHODS["toy"]
+
+
+def test_a_method_that_takes_one_advisor_names_itself():
+    one = Method("single", "one advisor", TD3, act=student_act, min_advisors=1, max_advisors=1)
+    advisors = [CallableAdvisor(lambda o: o, name=n) for n in ("a", "b")]
+    with pytest.raises(ValueError, match=r"'single' takes at most 1 advisor\(s\), got 2"):
+        one.check_library(advisors)
+
+
+def test_ddpg_is_td3_configured_by_a_preset():
+    ddpg, td3 = AgentConfig(), AgentConfig(algorithm="td3")
+    assert (ddpg.n_critics, ddpg.policy_delay, ddpg.target_policy_noise) == (1, 1, 0.0)
+    assert (td3.n_critics, td3.policy_delay, td3.target_policy_noise) == (2, 2, 0.2)
+    assert AgentConfig(algorithm="td3", policy_delay=3).policy_delay == 3  # explicit wins
+    assert (
+        len(TD3(3, PENDULUM.action_space, ddpg).critic(torch.zeros(1, 3), torch.zeros(1, 1))) == 1
+    )
+    assert len(TD3(3, PENDULUM.action_space, td3).critic(torch.zeros(1, 3), torch.zeros(1, 1))) == 2
+    assert not hasattr(TD3(3, PENDULUM.action_space, ddpg), "td3")
+
+
+def test_one_default_for_the_selection_critic():
+    default = inspect.signature(LEAP.__init__).parameters["selection_critic"].default
+    assert default == AdviceConfig().selection_critic == "target"
+    config = load_config(overrides={"advice.method": "lea-p"})
+    options = METHODS["lea-p"].learner_options(config.advice)
+    assert options["selection_critic"] == config.advice.selection_critic
