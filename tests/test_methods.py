@@ -101,5 +101,5 @@ def test_one_default_for_the_selection_critic():
     default = inspect.signature(LEAP.__init__).parameters["selection_critic"].default
     assert default == AdviceConfig().selection_critic == "target"
     config = load_config(overrides={"advice.method": "lea-p"})
-    options = METHODS["lea-p"].learner_options(config.advice)
+    options = METHODS["lea-p"].learner_options(config.advice, [])
     assert options["selection_critic"] == config.advice.selection_critic

@@ -124,7 +124,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"final evaluation return: {result.final_return:.1f} after {result.steps} steps")
     print(f"metrics:    {result.metrics_csv}")
     print(f"checkpoint: {result.checkpoint}")
-    print(f"student:    {result.student} (load with advice_gym.load_actor)")
+    if result.student is not None:
+        print(f"student:    {result.student} (load with advice_gym.load_actor)")
+    else:
+        print("student:    in the checkpoint (its policy needs its advisors)")
     if config.tensorboard:
         print(f"tensorboard: tensorboard --logdir {result.out_dir / 'tensorboard'}")
     return 0

@@ -7,7 +7,7 @@ its acting rule, and the learner's options drawn from the configuration. The con
 adding a method is one :func:`register_method` call.
 
     >>> sorted(METHODS)
-    ['finetune', 'lea-p', 'lea-v', 'none']
+    ['a2t', 'finetune', 'lea-p', 'lea-v', 'none', 'rpl']
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ import numpy as np
 from advice_gym.advisors.base import Advisor
 from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.algorithms.common.config import AdviceConfig
+from advice_gym.algorithms.common.networks import Actor
+from advice_gym.algorithms.composed import A2T, RPL, composed_act
 from advice_gym.algorithms.lea import LEAP, LEAV, lea_act
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
@@ -64,11 +66,13 @@ def _finetune_from(agent: TD3, advisors: Sequence[Advisor], advice: AdviceConfig
         raise ValueError(f"finetune_from={name!r}: no such advisor in {[a.name for a in advisors]}")
     if not isinstance(chosen[0], MLPAdvisor):
         raise ValueError(f"finetune_from={name!r}: fine-tuning needs an MLP advisor")
+    if not isinstance(agent.actor, Actor):
+        raise ValueError(f"fine-tuning needs a plain actor, not {type(agent.actor).__name__}")
     agent.actor.load_advisor(chosen[0])
     agent.actor_target.load_state_dict(agent.actor.state_dict())
 
 
-def _no_options(advice: AdviceConfig) -> dict[str, Any]:
+def _no_options(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
     return {}
 
 
@@ -82,10 +86,13 @@ class Method:
         learner: the learner class (a :class:`~advice_gym.algorithms.td3.TD3`).
         act: the acting rule.
         guided: train on a :class:`~advice_gym.GuidedEnv` holding the advisors.
+        random_advisor: whether the GuidedEnv may add its random advisor
+            (``advice.random_advisor``); methods built on a fixed library say no.
         min_advisors, max_advisors: how many advisors it takes (``None``: no limit).
         stores: what transitions keep besides ``(s, a, r, s', done)``: ``"advice"`` (at
             ``s``) and/or ``"next_advice"`` (at ``s'``).
-        learner_options: the learner's keyword arguments from the advice configuration.
+        learner_options: the learner's keyword arguments, from the advice configuration and
+            the advisors.
         prepare: called once with the new learner and the advisors (e.g. to copy weights).
     """
 
@@ -94,10 +101,11 @@ class Method:
     learner: type[TD3]
     act: ActingRule = student_act
     guided: bool = False
+    random_advisor: bool = True
     min_advisors: int = 0
     max_advisors: int | None = None
     stores: frozenset[str] = field(default_factory=frozenset)
-    learner_options: Callable[[AdviceConfig], Mapping[str, Any]] = _no_options
+    learner_options: Callable[[AdviceConfig, Sequence[Advisor]], Mapping[str, Any]] = _no_options
     prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
 
     def check_library(self, advisors: Sequence[Advisor]) -> None:
@@ -159,9 +167,42 @@ register_method(
         guided=True,
         min_advisors=1,
         stores=frozenset({"advice"}),
-        learner_options=lambda advice: {
+        learner_options=lambda advice, advisors: {
             "beta_a": advice.beta_a,
             "selection_critic": advice.selection_critic,
         },
+    )
+)
+
+
+def _with_advisors(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
+    return {"advisors": advisors}
+
+
+register_method(
+    Method(
+        "rpl",
+        "RPL: DDPG on base advisor + a learned residual (one advisor)",
+        RPL,
+        act=composed_act,
+        guided=True,
+        random_advisor=False,
+        min_advisors=1,
+        max_advisors=1,
+        stores=frozenset({"advice", "next_advice"}),
+        learner_options=_with_advisors,
+    )
+)
+register_method(
+    Method(
+        "a2t",
+        "A2T: DDPG on an attention-weighted sum of the advisors and a base network",
+        A2T,
+        act=composed_act,
+        guided=True,
+        random_advisor=False,
+        min_advisors=1,
+        stores=frozenset({"advice", "next_advice"}),
+        learner_options=_with_advisors,
     )
 )

@@ -17,16 +17,19 @@ import torch
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AgentConfig
 from advice_gym.algorithms.common.networks import Actor, Critic
 
-__all__ = ["TD3", "TrainingDivergedError"]
+__all__ = ["TD3", "TrainingDivergedError", "make_optimizer"]
 
 
-def _adam(params: Any, lr: float) -> torch.optim.Optimizer:
-    """Adam with the fused (one kernel for all parameters) implementation where available."""
+def make_optimizer(params: Any, config: AgentConfig, lr: float) -> torch.optim.Optimizer:
+    """``config.optimizer`` over ``params``: Adam (fused where available) or RMSprop."""
     params = list(params)
+    if config.optimizer == "rmsprop":
+        return torch.optim.RMSprop(params, lr=lr, foreach=True)
     try:
         return torch.optim.Adam(params, lr=lr, fused=True)
     except (RuntimeError, TypeError):  # pragma: no cover - older torch on this device
@@ -56,14 +59,14 @@ class TD3:
         self.act_size = int(np.prod(action_space.shape))
         self.low = action_space.low.reshape(-1).astype(np.float32)
         self.high = action_space.high.reshape(-1).astype(np.float32)
-        self.actor = Actor(obs_size, action_space, config.hidden_sizes).to(self.device)
+        self.actor = self.make_actor(obs_size, action_space).to(self.device)
         self.critic = Critic(obs_size, self.act_size, config.hidden_sizes, n=config.n_critics).to(
             self.device
         )
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        self.actor_optimizer = _adam(self.actor.parameters(), config.actor_lr)
-        self.critic_optimizer = _adam(self.critic.parameters(), config.critic_lr)
+        self.actor_optimizer = make_optimizer(self.actor.parameters(), config, config.actor_lr)
+        self.critic_optimizer = make_optimizer(self.critic.parameters(), config, config.critic_lr)
         self.updates = 0
         # parameter lists, gathered once: walking the module tree every update costs more
         self._params = {
@@ -73,6 +76,14 @@ class TD3:
         self._scale = torch.as_tensor((self.high - self.low) / 2, device=self.device)
         self._low_t = torch.as_tensor(self.low, device=self.device)
         self._high_t = torch.as_tensor(self.high, device=self.device)
+
+    def make_actor(self, obs_size: int, action_space: spaces.Box) -> torch.nn.Module:
+        """The policy network (a hook: baselines that compose advice override it)."""
+        return Actor(obs_size, action_space, self.config.hidden_sizes)
+
+    def student_advisor(self, name: str) -> MLPAdvisor | None:
+        """The student as a standalone advisor, or ``None`` when it needs its advisors."""
+        return self.actor.to_advisor(name)  # type: ignore[operator]
 
     # ------------------------------------------------------------------ acting
     def tensor(self, array: NDArray[Any]) -> torch.Tensor:
@@ -111,7 +122,10 @@ class TD3:
     # ------------------------------------------------------------------ learning hooks
     def target_action(self, next_obs: torch.Tensor) -> torch.Tensor:
         """``mu'(s')``, with TD3's clipped smoothing noise."""
-        next_action = self.actor_target(next_obs)
+        return self.smoothed(self.actor_target(next_obs))
+
+    def smoothed(self, next_action: torch.Tensor) -> torch.Tensor:
+        """TD3's target smoothing: clipped Gaussian noise added, then clipped to the bounds."""
         if self.config.target_policy_noise > 0:
             noise = torch.randn_like(next_action) * self.config.target_policy_noise
             noise = noise.clamp(-self.config.target_noise_clip, self.config.target_noise_clip)
@@ -142,6 +156,7 @@ class TD3:
         critic_loss = ((q - target[None]) ** 2).mean(dim=1).sum()
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
+        self._clip_gradients("critic")
         self.critic_optimizer.step()
         metrics = {
             "critic_loss": float(critic_loss.detach()),
@@ -157,6 +172,7 @@ class TD3:
                 actor_loss.backward()
             finally:
                 self._critic_requires_grad(True)
+            self._clip_gradients("actor")
             self.actor_optimizer.step()
             metrics["actor_loss"] = float(actor_loss.detach())
             metrics.update(extra)
@@ -169,6 +185,10 @@ class TD3:
                     "checkpoint is kept)"
                 )
         return metrics
+
+    def _clip_gradients(self, name: str) -> None:
+        if self.config.max_grad_norm is not None:
+            torch.nn.utils.clip_grad_norm_(self._params[name], self.config.max_grad_norm)
 
     def _critic_requires_grad(self, flag: bool) -> None:
         for param in self._params["critic"]:

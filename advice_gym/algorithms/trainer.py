@@ -72,8 +72,10 @@ class TrainResult:
     out_dir: Path
     metrics_csv: Path
     checkpoint: Path
-    student: Path
-    best_student: Path
+    student: Path | None
+    """The student as a native advisor file; ``None`` for a method whose policy needs its
+    advisors (RPL, A2T: the checkpoint holds it)."""
+    best_student: Path | None
     final_return: float
     best_return: float
     steps: int
@@ -114,7 +116,7 @@ class Trainer:
                 base,
                 advisors,
                 commitment=config.advice.commitment,
-                random_advisor=config.advice.random_advisor,
+                random_advisor=config.advice.random_advisor and self.method.random_advisor,
             )
             self.env = self.guided
         self.eval_env = self.factory()
@@ -126,7 +128,7 @@ class Trainer:
             space,
             config.agent,
             config.device,
-            **self.method.learner_options(config.advice),
+            **self.method.learner_options(config.advice, advisors),
         )
         if self.method.prepare is not None:
             self.method.prepare(self.agent, advisors, config.advice)
@@ -242,8 +244,12 @@ class Trainer:
                 else None,
             )
             self.step += 1
-            if self.step > agent_cfg.warmup_steps and len(self.buffer) >= agent_cfg.batch_size:
-                for _ in range(agent_cfg.updates_per_step):
+            if (
+                self.step > agent_cfg.warmup_steps
+                and len(self.buffer) >= agent_cfg.batch_size
+                and self.step % agent_cfg.train_freq == 0
+            ):
+                for _ in range(agent_cfg.gradient_steps):
                     metrics = self.agent.update(self.buffer.sample(agent_cfg.batch_size, self.rng))
             obs, info = next_obs, next_info
             if self.step % cfg.eval_every == 0 or self.step == cfg.total_steps:
@@ -263,14 +269,14 @@ class Trainer:
 
     def _choose(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Random during the warm-up and with probability epsilon, else the method's rule."""
-        space, advice_cfg = self.action_space, self.config.advice
-        if self.step < self.config.agent.warmup_steps:
+        space, agent_cfg = self.action_space, self.config.agent
+        if self.step < agent_cfg.warmup_steps:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
         if self.guided is not None and self.guided.committed_advisor is not None:
             return np.zeros(space.shape, np.float32)  # the wrapper executes the advisor's action
-        if advice_cfg.epsilon > 0 and self.rng.random() < advice_cfg.epsilon:
+        if agent_cfg.epsilon > 0 and self.rng.random() < agent_cfg.epsilon:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
-        return self.method.act(self.agent, obs, info, self.guided, self.rng, advice_cfg)
+        return self.method.act(self.agent, obs, info, self.guided, self.rng, self.config.advice)
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         cfg = self.config
@@ -297,11 +303,14 @@ class Trainer:
         self.rows = logger.rows
         self.window[:] = 0
 
-    def _save_student(self, path: Path) -> Path:
+    def _save_student(self, path: Path) -> Path | None:
         """The current actor in the native advisor format, with its latest evaluation."""
+        advisor = self.agent.student_advisor(f"{self.config.advice.method}-{self.config.env_id}")
+        if advisor is None:
+            return None
         return save_actor(
             path,
-            self.agent.actor.to_advisor(f"{self.config.advice.method}-{self.config.env_id}"),
+            advisor,
             observation_space=self.observation_space,
             action_space=self.action_space,
             source_task=self.config.env_id,
@@ -322,7 +331,7 @@ class Trainer:
             metrics_csv=self.out_dir / "metrics.csv",
             checkpoint=self.checkpoint_path,
             student=student,
-            best_student=best if best.exists() else student,
+            best_student=best if best.exists() and student is not None else student,
             final_return=self.last_return,
             best_return=self.best_return,
             steps=self.step,

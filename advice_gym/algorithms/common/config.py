@@ -23,6 +23,7 @@ from pydantic import (
 __all__ = [
     "DEFAULT_SELECTION_CRITIC",
     "LEARNER_PRESETS",
+    "TRAINING_PRESETS",
     "AgentConfig",
     "AdviceConfig",
     "AdvisorSpec",
@@ -60,7 +61,11 @@ class AgentConfig(_Strict):
     actor_lr: float = Field(3e-4, gt=0.0)
     critic_lr: float = Field(3e-4, gt=0.0)
     exploration_noise: float = Field(0.1, ge=0.0, description="Gaussian std, fraction of range")
-    updates_per_step: int = Field(1, ge=1)
+    epsilon: float = Field(0.0, ge=0.0, le=1.0, description="chance of a uniform random action")
+    train_freq: int = Field(1, ge=1, description="environment steps between update phases")
+    gradient_steps: int = Field(1, ge=1, description="updates in each update phase")
+    optimizer: Literal["adam", "rmsprop"] = "adam"
+    max_grad_norm: float | None = Field(None, gt=0.0, description="gradient-norm clipping")
     n_critics: int = Field(1, ge=1, le=2, description="2: TD3's clipped double Q")
     policy_delay: int = Field(1, ge=1, description="critic updates per actor update")
     target_policy_noise: float = Field(0.0, ge=0.0, description="TD3's target smoothing std")
@@ -103,7 +108,6 @@ class AdviceConfig(_Strict):
     commitment: int = Field(5, ge=1, description="C: steps an advisor is followed (sec. 3.8)")
     reuse_prob: float = Field(0.2, ge=0.0, le=1.0, description="chance to consult advice")
     selection_critic: Literal["target", "online"] = DEFAULT_SELECTION_CRITIC
-    epsilon: float = Field(0.0, ge=0.0, le=1.0, description="chance of a uniform random action")
     beta_a: float = Field(1.0, ge=0.0, description="LEA-P imitation weight (eq. 2)")
     finetune_from: str | None = Field(None, description="advisor name to initialise the actor")
 
@@ -117,9 +121,62 @@ class AdviceConfig(_Strict):
         return method
 
 
+TRAINING_PRESETS: dict[str, dict[str, Any]] = {
+    "modern": {
+        "agent": {
+            "optimizer": "adam",
+            "actor_lr": 3e-4,
+            "critic_lr": 3e-4,
+            "max_grad_norm": None,
+            "exploration_noise": 0.1,
+            "epsilon": 0.0,
+            "train_freq": 1,
+            "gradient_steps": 1,
+            "warmup_steps": 1000,
+        },
+        "advice": {"random_advisor": True},
+        "eval_every": 5000,
+        "eval_episodes": 10,
+    },
+    "authors": {
+        "agent": {
+            "optimizer": "rmsprop",
+            "actor_lr": 1e-3,
+            "critic_lr": 1e-3,
+            "max_grad_norm": 0.5,
+            "exploration_noise": 0.2,
+            "epsilon": 0.2,
+            "train_freq": 10_000,
+            "gradient_steps": 1000,
+            "warmup_steps": 1000,
+        },
+        "advice": {"random_advisor": False},
+        "eval_every": 10_000,
+        "eval_episodes": 10,
+    },
+}
+"""Training regimes, the same for every method: ``modern`` (today's DDPG/TD3 defaults: Adam
+3e-4, one update per step, noise 0.1) and ``authors`` (the LEA authors' code: RMSprop 1e-3
+clipped at 0.5, noise 0.2 and epsilon 0.2 on every method, 1,000 updates after every 10,000
+steps, no random advisor). Keys given explicitly override the preset's."""
+
+
+def _merged(preset: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
+    out = dict(preset)
+    for key, value in data.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merged(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
 class TrainConfig(_Strict):
     """A training run."""
 
+    preset: Literal["modern", "authors"] = Field(
+        "modern", description="the training regime the other keys start from"
+    )
     env_id: str = "Hopper-v5"
     env_kwargs: dict[str, Any] = Field(default_factory=dict)
     total_steps: int = Field(100_000, ge=1)
@@ -134,6 +191,14 @@ class TrainConfig(_Strict):
     device: str = "cpu"
     progress: bool = True
     tensorboard: bool = True
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_preset(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        preset = TRAINING_PRESETS.get(str(data.get("preset", "modern")))
+        return data if preset is None else _merged(preset, data)
 
     @model_validator(mode="after")
     def _consistent(self) -> TrainConfig:
