@@ -10,11 +10,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from adapters.cli import tasks, train
+from adapters.cli import tasks, train, zoo
 
 __all__ = ["build_parser", "main", "user_errors"]
 
-COMMANDS = (tasks, train)
+COMMANDS = (tasks, train, zoo)
 """The command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``."""
 
 

@@ -79,6 +79,8 @@ class TrainResult:
     final_return: float
     best_return: float
     steps: int
+    train_seconds: float
+    """Wall seconds spent training, over every sitting of a resumed run."""
 
 
 class Trainer:
@@ -154,6 +156,8 @@ class Trainer:
         self.rows: list[dict[str, Any]] = []
         self.last_return = float("nan")
         self.best_return = -float("inf")
+        self.elapsed_before = 0.0  # wall seconds of the earlier sittings of a resumed run
+        self._sitting_start = time.perf_counter()
 
     # ------------------------------------------------------------------ checkpoints
     def _state(self) -> dict[str, Any]:
@@ -169,6 +173,7 @@ class Trainer:
                 "next_checkpoint": self.next_checkpoint,
                 "last_return": self.last_return,
                 "best_return": self.best_return,
+                "elapsed_s": self.elapsed_s,
             },
             "window": self.window.copy(),
             "rows": self.rows,
@@ -176,7 +181,7 @@ class Trainer:
         }
 
     def _restore(self, state: dict[str, Any]) -> None:
-        if state["config"] != self.config.model_dump(mode="json"):
+        if _run_defining(state["config"]) != _run_defining(self.config.model_dump(mode="json")):
             raise ValueError(
                 f"{self.checkpoint_path} was written by a run with another "
                 "configuration; use another out_dir or delete it"
@@ -191,6 +196,7 @@ class Trainer:
         self.next_checkpoint = int(counters["next_checkpoint"])
         self.last_return = float(counters["last_return"])
         self.best_return = float(counters["best_return"])
+        self.elapsed_before = float(counters.get("elapsed_s", 0.0))
         self.window = np.asarray(state["window"]).astype(np.int64)
         self.rows = [dict(r) for r in state["rows"]]
 
@@ -212,6 +218,7 @@ class Trainer:
             self.out_dir, self.rows, tensorboard=cfg.tensorboard, purge_step=self.step or None
         )
         progress = _progress(cfg.total_steps, self.step, enabled=cfg.progress)
+        self._sitting_start = time.perf_counter()
         try:
             self._loop(logger, progress, stop_after_steps)
         finally:
@@ -219,12 +226,21 @@ class Trainer:
             logger.close()
         return self._result()
 
+    def _episodes_done(self) -> bool:
+        limit = self.config.max_episodes
+        return limit is not None and self.episode >= limit
+
+    @property
+    def elapsed_s(self) -> float:
+        """Wall seconds spent training this run, over all its sittings."""
+        return self.elapsed_before + time.perf_counter() - self._sitting_start
+
     def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> None:
         cfg, agent_cfg = self.config, self.config.agent
         obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
         started, started_step = time.perf_counter(), self.step
         metrics: dict[str, float] = {}
-        while self.step < cfg.total_steps:
+        while self.step < cfg.total_steps and not self._episodes_done():
             if stop_after is not None and self.step >= stop_after:
                 return
             action = self._choose(obs, info)
@@ -252,18 +268,23 @@ class Trainer:
                 for _ in range(agent_cfg.gradient_steps):
                     metrics = self.agent.update(self.buffer.sample(agent_cfg.batch_size, self.rng))
             obs, info = next_obs, next_info
-            if self.step % cfg.eval_every == 0 or self.step == cfg.total_steps:
-                rate = (self.step - started_step) / max(time.perf_counter() - started, 1e-9)
-                self._evaluate(logger, metrics, rate)
+            evaluated = self.step % cfg.eval_every == 0 or self.step == cfg.total_steps
+            if evaluated:
+                self._evaluate(logger, metrics, _rate(self.step - started_step, started))
             if terminated or truncated:
                 self.episode += 1
+                if self._episodes_done() and not evaluated:  # the run's last evaluation
+                    self._evaluate(logger, metrics, _rate(self.step - started_step, started))
+                if self.episode in cfg.snapshot_episodes:
+                    path = self.out_dir / f"student_episode{self.episode}.safetensors"
+                    self._save_student(path, measured=False)
                 if self.step >= self.next_checkpoint:
                     self.next_checkpoint = self.step + cfg.checkpoint_every
                     save_checkpoint(self.checkpoint_path, self._state())
                 obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
             if self.step % 100 == 0 or self.step == cfg.total_steps:
                 progress.update(self.step - progress.n)
-                rate = (self.step - started_step) / max(time.perf_counter() - started, 1e-9)
+                rate = _rate(self.step - started_step, started)
                 progress.set_postfix(steps_per_s=f"{rate:.0f}", eval=f"{self.last_return:.1f}")
         save_checkpoint(self.checkpoint_path, self._state())
 
@@ -303,8 +324,9 @@ class Trainer:
         self.rows = logger.rows
         self.window[:] = 0
 
-    def _save_student(self, path: Path) -> Path | None:
-        """The current actor in the native advisor format, with its latest evaluation."""
+    def _save_student(self, path: Path, *, measured: bool = True) -> Path | None:
+        """The current actor in the native advisor format, with its latest evaluation (unless
+        ``measured`` is false: a snapshot between evaluations)."""
         advisor = self.agent.student_advisor(f"{self.config.advice.method}-{self.config.env_id}")
         if advisor is None:
             return None
@@ -315,11 +337,12 @@ class Trainer:
             action_space=self.action_space,
             source_task=self.config.env_id,
             training_steps=self.step,
-            measured_return=self.last_return,
+            measured_return=self.last_return if measured else None,
             extra={
                 "method": self.config.advice.method,
                 "seed": self.config.seed,
                 "evaluation_episodes": self.config.eval_episodes,
+                "episodes": self.episode,
             },
         )
 
@@ -335,7 +358,21 @@ class Trainer:
             final_return=self.last_return,
             best_return=self.best_return,
             steps=self.step,
+            train_seconds=round(self.elapsed_s, 1),
         )
+
+
+def _rate(steps: int, since: float) -> float:
+    """Steps per second since the ``time.perf_counter()`` value ``since``."""
+    return steps / max(time.perf_counter() - since, 1e-9)
+
+
+_PRESENTATION_KEYS = frozenset({"out_dir", "progress", "tensorboard"})
+"""Configuration keys that do not change what a run computes (a resume may change them)."""
+
+
+def _run_defining(config: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in config.items() if k not in _PRESENTATION_KEYS}
 
 
 def _progress(total: int, initial: int, *, enabled: bool) -> Any:

@@ -186,6 +186,12 @@ class TrainConfig(_Strict):
     eval_every: int = Field(5000, ge=1)
     eval_episodes: int = Field(10, ge=1)
     checkpoint_every: int = Field(10_000, ge=1)
+    max_episodes: int | None = Field(
+        None, ge=1, description="stop after this many episodes, if before total_steps"
+    )
+    snapshot_episodes: tuple[int, ...] = Field(
+        (), description="save the student after these episodes (student_episode<N>.safetensors)"
+    )
     out_dir: Path = Path("runs/default")
     threads: int = Field(1, ge=1)
     device: str = "cpu"

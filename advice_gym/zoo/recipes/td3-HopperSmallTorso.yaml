@@ -1,0 +1,12 @@
+# TD3 on the source task HopperSmallTorso, an advisor for Hopper-v5.
+target: Hopper-v5
+ships:
+  td3-HopperSmallTorso: student_best
+train:
+  env_id: advice_gym/HopperSmallTorso-v0
+  total_steps: 100000
+  seed: 0
+  agent: {algorithm: td3, warmup_steps: 5000}
+  advice: {method: none}
+  eval_every: 5000
+  eval_episodes: 5

@@ -1,0 +1,12 @@
+# TD3 on the source task Walker2dBigFoot, an advisor for Walker2d-v5.
+target: Walker2d-v5
+ships:
+  td3-Walker2dBigFoot: student_best
+train:
+  env_id: advice_gym/Walker2dBigFoot-v0
+  total_steps: 150000
+  seed: 0
+  agent: {algorithm: td3, warmup_steps: 5000}
+  advice: {method: none}
+  eval_every: 5000
+  eval_episodes: 5
