@@ -288,15 +288,17 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
 
 
 def request_commitments(
-    envs: gym.vector.SyncVectorEnv | gym.vector.AsyncVectorEnv,
+    envs: Any,
     advisors: Sequence[int | str | None],
 ) -> None:
     """Commit each sub-environment of a vector env of :class:`GuidedEnv` to an advisor.
 
-    Works with ``SyncVectorEnv`` and ``AsyncVectorEnv`` alike (through ``set_attr``).
+    Works with Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` and with
+    Stable-Baselines3's ``VecEnv`` alike (through their ``set_attr``).
 
     Args:
-        envs: a vector env whose sub-environments are (wrapped) :class:`GuidedEnv`.
+        envs: a Gymnasium vector env or an SB3 ``VecEnv`` whose sub-environments are
+            (wrapped) :class:`GuidedEnv`.
         advisors: one entry per sub-environment: an advisor index or name to commit to,
             :data:`AGENT` (-1) to cancel that env's commitment, or ``None`` to leave it as is.
 
@@ -317,4 +319,8 @@ def request_commitments(
         raise ValueError(
             f"request_commitments: got {len(advisors)} entries for {envs.num_envs} environments"
         )
-    envs.set_attr("pending_commitment", list(advisors))
+    if isinstance(envs, gym.vector.VectorEnv):
+        envs.set_attr("pending_commitment", list(advisors))
+    else:  # Stable-Baselines3's VecEnv: set_attr gives one value to the indexed envs
+        for index, advisor in enumerate(advisors):
+            envs.set_attr("pending_commitment", advisor, indices=[index])
