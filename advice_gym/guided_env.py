@@ -319,7 +319,7 @@ def request_commitments(
         raise ValueError(
             f"request_commitments: got {len(advisors)} entries for {envs.num_envs} environments"
         )
-    if isinstance(envs, gym.vector.VectorEnv):
+    if isinstance(envs, (gym.vector.SyncVectorEnv, gym.vector.AsyncVectorEnv)):
         envs.set_attr("pending_commitment", list(advisors))
     else:  # Stable-Baselines3's VecEnv: set_attr gives one value to the indexed envs
         for index, advisor in enumerate(advisors):

@@ -9,9 +9,9 @@ import pytest
 
 pytest.importorskip("torch")
 
-import advice_gym.zoo as zoo  # noqa: E402
-from adapters.cli import main  # noqa: E402
-from advice_gym import load_actor  # noqa: E402
+import advice_gym.zoo as zoo
+from adapters.cli import main
+from advice_gym import load_actor
 
 
 def test_every_manifest_entry_matches_its_shipped_file():
