@@ -319,8 +319,8 @@ def request_commitments(
         raise ValueError(
             f"request_commitments: got {len(advisors)} entries for {envs.num_envs} environments"
         )
-    if isinstance(envs, (gym.vector.SyncVectorEnv, gym.vector.AsyncVectorEnv)):
-        envs.set_attr("pending_commitment", list(advisors))
+    if isinstance(envs, (gym.vector.VectorEnv, gym.vector.VectorWrapper)):
+        envs.set_attr("pending_commitment", list(advisors))  # type: ignore[union-attr]
     else:  # Stable-Baselines3's VecEnv: set_attr gives one value to the indexed envs
         for index, advisor in enumerate(advisors):
             envs.set_attr("pending_commitment", advisor, indices=[index])
