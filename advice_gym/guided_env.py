@@ -320,7 +320,7 @@ def request_commitments(
             f"request_commitments: got {len(advisors)} entries for {envs.num_envs} environments"
         )
     if isinstance(envs, (gym.vector.VectorEnv, gym.vector.VectorWrapper)):
-        envs.set_attr("pending_commitment", list(advisors))  # type: ignore[union-attr]
+        envs.set_attr("pending_commitment", list(advisors))  # type: ignore[union-attr,attr-defined]
     else:  # Stable-Baselines3's VecEnv: set_attr gives one value to the indexed envs
         for index, advisor in enumerate(advisors):
             envs.set_attr("pending_commitment", advisor, indices=[index])
