@@ -111,11 +111,10 @@ def test_train_on_a_source_task_from_a_fresh_process(tmp_path):
 
 
 def test_every_listed_task_resolves_on_the_command_line():
-    from adapters.cli.train import make_target_env
-    from adapters.source_tasks import SOURCE_TASKS
+    from adapters.source_tasks import SOURCE_TASKS, make_task
 
     for task in SOURCE_TASKS:
-        env = make_target_env(task.id)
+        env = make_task(task.id)
         assert env.action_space.shape, task.id
         env.close()
 

@@ -10,11 +10,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from adapters.cli import tasks, train, zoo
+from adapters.cli import report, sweep, tasks, train, zoo
 
 __all__ = ["build_parser", "main", "user_errors"]
 
-COMMANDS = (tasks, train, zoo)
+COMMANDS = (tasks, train, zoo, sweep, report)
 """The command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``."""
 
 

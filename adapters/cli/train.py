@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from typing import Any
 
-__all__ = ["add_parser", "load_run_library", "make_target_env", "run"]
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
@@ -78,47 +79,17 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
     return overrides
 
 
-def make_target_env(env_id: str, **kwargs: Any) -> Any:
-    """Any env id the command line accepts: Gymnasium's, ``dm_control/...`` and every source
-    task that ``advice-gym tasks`` lists (``advice_gym/...``)."""
-    import adapters.source_tasks  # noqa: F401  (registers the advice_gym/... source tasks)
-    from advice_gym.algorithms import make_env
-
-    return make_env(env_id, **kwargs)
-
-
-def load_run_library(
-    config: Any, extra_specs: list[dict[str, Any]], zoo: str | None = None
-) -> list[Any]:
-    """The advisors of a run: the configuration's, then ``extra_specs``, then the zoo's."""
-    from gymnasium.spaces import Box
-
-    from adapters.formats import load_library
-
-    probe = make_target_env(config.env_id, **config.env_kwargs)
-    obs_space, act_space = probe.observation_space, probe.action_space
-    probe.close()
-    if not isinstance(obs_space, Box) or not isinstance(act_space, Box):
-        raise ValueError(f"{config.env_id}: the trainer needs Box observation and action spaces")
-    specs = [spec.model_dump() for spec in config.advice.advisors] + extra_specs
-    advisors: list[Any] = load_library(specs, obs_space, act_space)
-    if zoo:
-        from advice_gym.zoo import load_zoo
-
-        advisors += load_zoo(zoo)
-    return advisors
-
-
 def run(args: argparse.Namespace) -> int:
     """Train, then print where the outputs went."""
-    from adapters.formats import parse_advisor_argument
+    from adapters.formats import library_for_config, parse_advisor_argument
+    from adapters.source_tasks import make_task
     from advice_gym.algorithms import Trainer, load_config
 
     config = load_config(args.config, _overrides(args))
     extra = [parse_advisor_argument(text) for text in args.advisor or []]
-    advisors = load_run_library(config, extra, args.zoo)
+    advisors = library_for_config(config, extra, zoo=args.zoo)
     trainer = Trainer(
-        config, advisors, env_factory=lambda: make_target_env(config.env_id, **config.env_kwargs)
+        config, advisors, env_factory=partial(make_task, config.env_id, **config.env_kwargs)
     )
     result = trainer.run(resume=not args.restart)
     print(f"final evaluation return: {result.final_return:.1f} after {result.steps} steps")

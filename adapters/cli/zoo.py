@@ -80,7 +80,7 @@ def build_recipe(
     Returns:
         The manifest entries written, one per shipped advisor.
     """
-    from adapters.cli.train import make_target_env
+    from adapters.source_tasks import make_task
     from adapters.source_tasks.measure import measure_advisor
     from advice_gym import load_actor
     from advice_gym.algorithms import Trainer, load_config
@@ -97,7 +97,7 @@ def build_recipe(
         }
     )
     if not _finished(run_dir / "checkpoint.pt", config.total_steps, config.max_episodes):
-        factory = partial(make_target_env, config.env_id, **config.env_kwargs)
+        factory = partial(make_task, config.env_id, **config.env_kwargs)
         Trainer(config, env_factory=factory).run()
     entries = []
     for shipped, student in recipe["ships"].items():
@@ -110,7 +110,7 @@ def build_recipe(
         measured = {
             where: measure_advisor(
                 advisor,
-                partial(make_target_env, env_id),
+                partial(make_task, env_id),
                 episodes=MEASURE_EPISODES,
                 gamma=MEASURE_GAMMA,
             )

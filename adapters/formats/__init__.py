@@ -27,6 +27,7 @@ __all__ = [
     "AdvisorSpecError",
     "Option",
     "load_advisor",
+    "library_for_config",
     "load_library",
     "parse_advisor_argument",
     "register_format",
@@ -313,6 +314,27 @@ def load_library(
         )
         for (fmt, path, _, options), name in zip(fields, names, strict=True)
     ]
+
+
+def library_for_config(
+    config: Any, extra_specs: Sequence[Any] = (), *, zoo: str | None = None
+) -> list[Advisor]:
+    """The advisors of a training run: ``config.advice.advisors``, then ``extra_specs``, then
+    the shipped advisors for ``zoo`` (e.g. ``"Hopper"``); spaces from ``config.env_id``."""
+    from adapters.source_tasks import make_task
+
+    probe = make_task(config.env_id, **config.env_kwargs)
+    obs_space, act_space = probe.observation_space, probe.action_space
+    probe.close()
+    if not isinstance(obs_space, spaces.Box) or not isinstance(act_space, spaces.Box):
+        raise ValueError(f"{config.env_id}: the trainer needs Box observation and action spaces")
+    specs = [*config.advice.advisors, *extra_specs]
+    advisors = load_library(specs, obs_space, act_space)
+    if zoo:
+        from advice_gym.zoo import load_zoo
+
+        advisors += load_zoo(zoo)
+    return advisors
 
 
 def _default_names(fields: list[tuple[str, Path | None, str | None, dict[str, Any]]]) -> list[str]:

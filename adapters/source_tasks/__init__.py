@@ -21,6 +21,7 @@ from adapters.source_tasks.registry import (
     NAMESPACE,
     SOURCE_TASKS,
     SourceTask,
+    make_task,
     register_source_tasks,
 )
 from adapters.source_tasks.rewards import JumpReward, TargetVelocityReward, make_reward_wrapper
@@ -37,6 +38,7 @@ __all__ = [
     "SourceTask",
     "TargetVelocityReward",
     "make_modified_env",
+    "make_task",
     "make_reward_wrapper",
     "register_source_tasks",
     "scaled_model_xml",

@@ -15,7 +15,7 @@ import gymnasium as gym
 
 from adapters.source_tasks.mujoco_edits import BODY_PARTS, describe
 
-__all__ = ["NAMESPACE", "SourceTask", "SOURCE_TASKS", "register_source_tasks"]
+__all__ = ["NAMESPACE", "SourceTask", "SOURCE_TASKS", "make_task", "register_source_tasks"]
 
 NAMESPACE = "advice_gym"
 
@@ -148,3 +148,17 @@ def register_source_tasks() -> list[str]:
             )
         ids.append(task.id)
     return ids
+
+
+def make_task(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
+    """Make any task advice-gym trains on: a Gymnasium id, a ``dm_control/...`` id (its ``Dict``
+    observations flattened), or a source task of :data:`SOURCE_TASKS` (``advice_gym/...``).
+
+    Example:
+        >>> make_task("advice_gym/HopperBigFoot-v0").action_space.shape
+        (3,)
+    """
+    from advice_gym.algorithms import make_env
+
+    register_source_tasks()
+    return make_env(env_id, **kwargs)

@@ -1,0 +1,50 @@
+"""``advice-gym sweep SPEC``: every run of a sweep spec, in parallel, resumably."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(commands: Any) -> argparse.ArgumentParser:
+    """Add the ``sweep`` command to ``commands`` (an argparse subparsers object)."""
+    parser: argparse.ArgumentParser = commands.add_parser(
+        "sweep", help="run a sweep spec (methods x libraries x variants x seeds), resumably"
+    )
+    parser.add_argument("spec", type=Path, help="the sweep's YAML spec")
+    parser.add_argument("--out", type=Path, help="its folder (default: runs/<spec name>)")
+    parser.add_argument(
+        "--jobs", type=int, default=os.cpu_count() or 1, help="processes (default: one per core)"
+    )
+    parser.add_argument("--dry-run", action="store_true", help="list the runs, run nothing")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep; 1 when a run failed (each is listed with its log)."""
+    from adapters.experiments.runner import run_sweep
+    from adapters.experiments.spec import load_spec
+
+    spec = load_spec(args.spec)
+    root = args.out or Path("runs") / spec.name
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.dry_run:
+        for r in spec.runs(root):
+            print(r.id)
+        print(f"{len(spec.runs(root))} runs under {root}")
+        return 0
+    outcomes = run_sweep(spec, root, jobs=args.jobs, progress=not args.quiet)
+    failed = [o for o in outcomes if o.status == "failed"]
+    done = sum(o.status == "done" for o in outcomes)
+    skipped = sum(o.status == "skipped" for o in outcomes)
+    print(f"{root}: {done} runs finished now, {skipped} before, {len(failed)} failed")
+    for o in failed:
+        print(f"  failed {o.run_id}: {o.error} (log: {o.log})", file=sys.stderr)
+    return 1 if failed else 0

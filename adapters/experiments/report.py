@@ -1,0 +1,246 @@
+"""The report of a sweep: honest statistics over seeds, learning curves, advisor usage.
+
+Per condition (method, library, variant), the final performance of a run is the mean of its
+last ``last_evaluations`` evaluations (never the best one). Across seeds: the interquartile
+mean with a stratified-bootstrap 95% confidence interval, the probability of improvement over
+DDPG/TD3 without advice (the ``none`` method of the same variant), the time to a threshold,
+and the IQM normalised by that baseline's; all from rliable (Agarwal et al. 2021). Curves are
+smoothed as in the LEA paper, an exponential moving average over 10 evaluations.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from adapters._optional import require
+from adapters.experiments.spec import NO_LIBRARY, SweepSpec
+
+__all__ = ["Condition", "ema", "load_conditions", "write_report"]
+
+EMA_SPAN = 10
+"""The smoothing of the curves: an exponential moving average over 10 evaluations."""
+
+
+@dataclass
+class Condition:
+    """The seeds of one ``(method, library, variant)``: their evaluations and who acted."""
+
+    method: str
+    library: str
+    variant: str
+    steps: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    returns: list[NDArray[np.float64]] = field(default_factory=list)  # one array per seed
+    usage: list[dict[str, NDArray[np.float64]]] = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        """``method`` (and ``/variant`` when the sweep has several)."""
+        return self.method if self.variant == "default" else f"{self.method}/{self.variant}"
+
+    def finals(self, last: int) -> NDArray[np.float64]:
+        """Each seed's final performance: the mean of its last ``last`` evaluations."""
+        return np.array([r[-last:].mean() for r in self.returns])
+
+    def aligned(self) -> NDArray[np.float64]:
+        """``(seeds, evaluations)``, cut to the evaluations every seed has."""
+        n = min(len(r) for r in self.returns)
+        return np.stack([r[:n] for r in self.returns])
+
+
+def ema(values: NDArray[np.float64], span: int = EMA_SPAN) -> NDArray[np.float64]:
+    """Exponential moving average along the last axis, ``alpha = 2 / (span + 1)``.
+
+    Example:
+        >>> ema(np.array([0.0, 10.0, 10.0]), span=3).round(2).tolist()
+        [0.0, 5.0, 7.5]
+    """
+    alpha = 2.0 / (span + 1.0)
+    out = np.empty_like(values, dtype=np.float64)
+    out[..., 0] = values[..., 0]
+    for i in range(1, values.shape[-1]):
+        out[..., i] = alpha * values[..., i] + (1 - alpha) * out[..., i - 1]
+    return out
+
+
+def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
+    with path.open() as handle:
+        rows = list(csv.DictReader(handle))
+    columns = {key for row in rows for key in row}
+    return {
+        key: np.array([float(row.get(key) or "nan") for row in rows], dtype=np.float64)
+        for key in columns
+        if key == "step" or key == "eval_return" or key.startswith("acted_")
+    }
+
+
+def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
+    """The sweep's spec, its conditions with the runs that have metrics, and the missing runs."""
+    spec_file = root / "spec.json"
+    if not spec_file.exists():
+        raise FileNotFoundError(f"{root}: no spec.json (not a folder written by advice-gym sweep)")
+    spec = SweepSpec.model_validate(json.loads(spec_file.read_text()))
+    conditions: dict[tuple[str, str, str], Condition] = {}
+    missing: list[str] = []
+    for run in spec.runs(root):
+        metrics = run.folder / "metrics.csv"
+        if not metrics.exists():
+            missing.append(run.id)
+            continue
+        data = _read_metrics(metrics)
+        if len(data.get("eval_return", ())) == 0:
+            missing.append(run.id)
+            continue
+        cond = conditions.setdefault(run.condition, Condition(*run.condition))
+        if len(data["step"]) > len(cond.steps):
+            cond.steps = data["step"]
+        cond.returns.append(data["eval_return"])
+        cond.usage.append(
+            {k[len("acted_") :]: v for k, v in data.items() if k.startswith("acted_")}
+        )
+    return spec, list(conditions.values()), missing
+
+
+def _time_to(threshold: float, cond: Condition) -> float:
+    """Median over seeds of the first step where the smoothed return reaches ``threshold``."""
+    times = []
+    for r in cond.returns:
+        hit = np.flatnonzero(ema(r) >= threshold)
+        times.append(cond.steps[hit[0]] if len(hit) else np.inf)
+    return float(np.median(times))
+
+
+def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Path:
+    """Write ``report.md``, ``curves.png`` and ``usage.png`` for the sweep in ``root``.
+
+    Returns:
+        The report's path.
+    """
+    rly = require("rliable.library", "experiments", "The sweep report")
+    rmetrics = require("rliable.metrics", "experiments", "The sweep report")
+    out = out or root
+    out.mkdir(parents=True, exist_ok=True)
+    spec, conditions, missing = load_conditions(root)
+    if not conditions:
+        raise ValueError(f"{root}: no run has written metrics yet")
+    last = spec.last_evaluations
+    scores = {c.label + f" [{c.library}]": c.finals(last)[:, None] for c in conditions}
+
+    def iqm(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([rmetrics.aggregate_iqm(x)])
+
+    estimates, intervals = rly.get_interval_estimates(scores, iqm, reps=reps)
+    baselines = {c.variant: c for c in conditions if c.method == "none"}
+    lines = [
+        f"# {spec.name}",
+        "",
+        f"Final performance: the mean of each run's last {last} evaluations (the student alone);",
+        "IQM over seeds with a stratified-bootstrap 95% CI (rliable); P(> none): the probability",
+        "of improvement over the method `none` (no advice) of the same variant, with its CI.",
+        "",
+        "| method | library | seeds | final, mean ± std | IQM [95% CI] | IQM / none | P(> none) |"
+        + (" time to threshold |" if spec.threshold is not None else ""),
+        "|---|---|---|---|---|---|---|" + ("---|" if spec.threshold is not None else ""),
+    ]
+    for cond in conditions:
+        key = cond.label + f" [{cond.library}]"
+        finals = cond.finals(last)
+        low, high = intervals[key][:, 0]
+        base = baselines.get(cond.variant)
+        ratio, improvement = "-", "-"
+        if base is not None and base is not cond:
+            base_key = base.label + f" [{base.library}]"
+            ratio = f"{float(estimates[key][0]) / float(estimates[base_key][0]):.2f}"
+            pair = {"pair": (finals[:, None], base.finals(last)[:, None])}
+            p_est, p_ci = rly.get_interval_estimates(
+                pair, rmetrics.probability_of_improvement, reps=reps
+            )
+            improvement = (
+                f"{float(p_est['pair']):.2f} [{p_ci['pair'][0, 0]:.2f}, {p_ci['pair'][1, 0]:.2f}]"
+            )
+        row = (
+            f"| {cond.label} | {cond.library} | {len(finals)} | {finals.mean():.1f} ± "
+            f"{finals.std():.1f} | {float(estimates[key][0]):.1f} [{low:.1f}, {high:.1f}] | "
+            f"{ratio} | {improvement} |"
+        )
+        if spec.threshold is not None:
+            row += f" {_time_to(spec.threshold, cond):.0f} |"
+        lines.append(row)
+    if spec.threshold is not None:
+        lines += [
+            "",
+            f"Time to threshold: the median over seeds of the first evaluation step where the "
+            f"smoothed return reaches {spec.threshold:g} (inf: never).",
+        ]
+    if missing:
+        lines += ["", f"Runs without metrics yet ({len(missing)}): " + ", ".join(missing)]
+    lines += ["", "![learning curves](curves.png)", "", "![who acted](usage.png)", ""]
+    _plot_curves(conditions, out / "curves.png", rly, reps)
+    _plot_usage(conditions, out / "usage.png")
+    report = out / "report.md"
+    report.write_text("\n".join(lines))
+    return report
+
+
+def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -> None:
+    plt = _pyplot()
+    libraries = sorted({c.library for c in conditions if c.library != NO_LIBRARY}) or [NO_LIBRARY]
+    fig, axes = plt.subplots(1, len(libraries), figsize=(5 * len(libraries), 3.6), squeeze=False)
+    for ax, library in zip(axes[0], libraries, strict=True):
+        for cond in conditions:
+            if cond.library not in (library, NO_LIBRARY):
+                continue
+            curves = ema(cond.aligned())
+            steps = cond.steps[: curves.shape[1]]
+            mean = curves.mean(axis=0)
+            ax.plot(steps, mean, label=cond.label)
+            if len(curves) > 1:
+                _, ci = rly.get_interval_estimates(
+                    {"c": curves}, lambda x: x.mean(axis=0), reps=max(200, reps // 10)
+                )
+                ax.fill_between(steps, ci["c"][0], ci["c"][1], alpha=0.2)
+        ax.set_title(f"library: {library}")
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel(f"return (EMA over {EMA_SPAN} evaluations)")
+        ax.legend(fontsize=8)
+    fig.suptitle("mean over seeds, 95% bootstrap CI", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _plot_usage(conditions: list[Condition], path: Path) -> None:
+    plt = _pyplot()
+    advised = [c for c in conditions if c.usage and any(len(u) > 1 for u in c.usage)]
+    fig, axes = plt.subplots(
+        1, max(1, len(advised)), figsize=(4.5 * max(1, len(advised)), 3.4), squeeze=False
+    )
+    for ax, cond in zip(axes[0], advised, strict=False):
+        names = list(cond.usage[0])
+        n = min(len(u[names[0]]) for u in cond.usage)
+        shares = np.stack([np.mean([u[k][:n] for u in cond.usage], axis=0) for k in names])
+        ax.stackplot(cond.steps[:n], shares, labels=names)
+        ax.set_title(f"{cond.label} [{cond.library}]", fontsize=9)
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("share of steps acted")
+        ax.set_ylim(0, 1)
+        ax.legend(fontsize=7, loc="lower left")
+    if not advised:
+        axes[0][0].text(0.5, 0.5, "no run used advice", ha="center")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _pyplot() -> Any:
+    matplotlib = require("matplotlib", "experiments", "The sweep report's plots")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt

@@ -1,0 +1,107 @@
+"""Sweeps: expansion, resuming after a kill, failing runs, and the report."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("torch")
+
+from adapters.cli import main
+from adapters.experiments.spec import load_spec
+
+SPEC = """
+name: tiny
+base:
+  env_id: Pendulum-v1
+  total_steps: 600
+  eval_every: 100
+  eval_episodes: 1
+  checkpoint_every: 200
+  tensorboard: false
+  agent: {{hidden_sizes: [16], batch_size: 32, warmup_steps: 100}}
+methods: [none, lea-v]
+libraries:
+  random-2: [{{format: random}}, {{format: random}}]
+{extra}
+seeds: [0, 1]
+last_evaluations: 2
+threshold: -1500
+"""
+
+
+def _spec(tmp_path: Path, extra: str = "") -> Path:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(SPEC.format(extra=extra))
+    return path
+
+
+def test_the_grid_expands_to_stable_folders(tmp_path):
+    spec = load_spec(_spec(tmp_path, "  missing: [{path: /missing.safetensors}]"))
+    ids = [r.id for r in spec.runs(tmp_path)]
+    assert ids == [
+        "none/no-advice/default/seed0",
+        "none/no-advice/default/seed1",
+        "lea-v/random-2/default/seed0",
+        "lea-v/missing/default/seed0",
+        "lea-v/random-2/default/seed1",
+        "lea-v/missing/default/seed1",
+    ]
+
+
+def test_bad_specs_are_one_line_user_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\nmethods: [lea-q]\nseeds: [0]\n")
+    assert main(["sweep", str(bad)]) == 2
+    assert "unknown method(s) ['lea-q']" in capsys.readouterr().err
+
+
+def _metrics(folder: Path) -> list[dict[str, str]]:
+    rows = list(csv.DictReader((folder / "metrics.csv").open()))
+    return [{k: v for k, v in r.items() if k != "steps_per_s"} for r in rows]
+
+
+def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
+    spec = _spec(tmp_path, "  missing: [{path: /missing.safetensors}]")
+    root = tmp_path / "sweep"
+    command = [sys.executable, "-m", "adapters.cli", "sweep", str(spec), "--out", str(root)]
+    first = subprocess.Popen([*command, "--jobs", "1", "--quiet"], start_new_session=True)
+    deadline = time.time() + 300
+    while not list(root.glob("*/*/*/*/checkpoint.pt")) and time.time() < deadline:
+        time.sleep(0.2)
+    os.killpg(first.pid, signal.SIGKILL)  # the sweep and its worker, mid-run
+    first.wait()
+    assert list(root.glob("*/*/*/*/checkpoint.pt"))
+    second = subprocess.run([*command, "--jobs", "2", "--quiet"], capture_output=True, text=True)
+    assert second.returncode == 1  # the runs of the missing library failed
+    assert "failed lea-v/missing/default/seed0: AdvisorFileError" in second.stderr
+    assert (root / "lea-v/missing/default/seed0/error.log").exists()
+    done = sorted(str(p.parent.relative_to(root)) for p in root.glob("*/*/*/*/done.json"))
+    assert done == [
+        "lea-v/random-2/default/seed0",
+        "lea-v/random-2/default/seed1",
+        "none/no-advice/default/seed0",
+        "none/no-advice/default/seed1",
+    ]
+    # every resumed run equals the same run made in one go
+    straight = tmp_path / "straight"
+    assert main(["sweep", str(spec), "--out", str(straight), "--jobs", "2", "--quiet"]) == 1
+    for run in done:
+        assert _metrics(root / run) == _metrics(straight / run), run
+    # a third invocation finds everything finished
+    third = subprocess.run([*command, "--quiet"], capture_output=True, text=True)
+    assert "0 runs finished now, 4 before, 2 failed" in third.stdout
+
+    assert main(["report", str(root), "--reps", "200"]) == 0
+    report = (root / "report.md").read_text()
+    assert "| none | no-advice | 2 |" in report and "| lea-v | random-2 | 2 |" in report
+    assert "lea-v/missing/default/seed0" in report  # listed as missing
+    for image in ("curves.png", "usage.png"):
+        assert (root / image).read_bytes()[:4] == b"\x89PNG"
