@@ -8,6 +8,8 @@ nav:
   - Loading advisors: advisors.md
   - Source tasks: source_tasks.md
   - Training with LEA: training.md
+  - Your own agent: your_agent.md
+  - Sweeps and reports: experiments.md
   - Open details: open_details.md
   - Benchmarks: benchmarks.md
   - Results: results.md
