@@ -105,3 +105,20 @@ def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
     assert "lea-v/missing/default/seed0" in report  # listed as missing
     for image in ("curves.png", "usage.png"):
         assert (root / image).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_ray_backend_gives_the_local_backends_metrics(tmp_path):
+    ray = pytest.importorskip("ray")
+    from adapters.experiments.runner import run_sweep
+
+    spec = load_spec(_spec(tmp_path))
+    local = run_sweep(spec, tmp_path / "local", jobs=2, progress=False)
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR")
+    try:
+        remote = run_sweep(spec, tmp_path / "ray", progress=False, backend="ray")
+    finally:
+        ray.shutdown()
+    assert [o.status for o in local] == [o.status for o in remote] == ["done"] * 4
+    for run in spec.runs(tmp_path / "local"):
+        other = tmp_path / "ray" / run.id
+        assert _metrics(run.folder) == _metrics(other), run.id

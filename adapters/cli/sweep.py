@@ -21,6 +21,10 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--jobs", type=int, default=os.cpu_count() or 1, help="processes (default: one per core)"
     )
+    parser.add_argument(
+        "--backend", choices=["local", "ray"], default="local", help="where the runs run"
+    )
+    parser.add_argument("--address", help="ray: the address of an existing cluster")
     parser.add_argument("--dry-run", action="store_true", help="list the runs, run nothing")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
@@ -40,7 +44,14 @@ def run(args: argparse.Namespace) -> int:
             print(r.id)
         print(f"{len(spec.runs(root))} runs under {root}")
         return 0
-    outcomes = run_sweep(spec, root, jobs=args.jobs, progress=not args.quiet)
+    outcomes = run_sweep(
+        spec,
+        root,
+        jobs=args.jobs,
+        progress=not args.quiet,
+        backend=args.backend,
+        address=args.address,
+    )
     failed = [o for o in outcomes if o.status == "failed"]
     done = sum(o.status == "done" for o in outcomes)
     skipped = sum(o.status == "skipped" for o in outcomes)

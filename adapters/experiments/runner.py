@@ -18,6 +18,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+from adapters._optional import require
 from adapters.experiments.spec import Run, SweepSpec
 
 __all__ = ["RunOutcome", "run_one", "run_sweep"]
@@ -77,12 +78,24 @@ def run_sweep(
     *,
     jobs: int = 1,
     progress: bool = True,
+    backend: str = "local",
+    address: str | None = None,
 ) -> list[RunOutcome]:
-    """Run every run of ``spec`` under ``root`` with ``jobs`` processes (one torch thread each).
+    """Run every run of ``spec`` under ``root``, each with one torch thread.
+
+    Args:
+        spec: the sweep.
+        root: its folder (on a file system every worker sees, for Ray).
+        jobs: ``local``: the number of processes.
+        progress: show one progress line.
+        backend: ``local`` (a pool of processes) or ``ray`` (one Ray task of one CPU per run).
+        address: ``ray``: the address of an existing cluster (default: start a local one).
 
     Returns:
         One outcome per run, in the spec's order.
     """
+    if backend not in ("local", "ray"):
+        raise ValueError(f"unknown backend {backend!r}; choose 'local' or 'ray'")
     runs = spec.runs(root)
     root.mkdir(parents=True, exist_ok=True)
     (root / "spec.json").write_text(spec.model_dump_json(indent=2) + "\n")
@@ -94,27 +107,42 @@ def run_sweep(
             outcomes[r.id] = RunOutcome(r.id, "skipped")
     bar.update(len(outcomes))
     started = time.perf_counter()
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=context) as pool:
-        futures: dict[Future[RunOutcome], Run] = {
-            pool.submit(run_one, r, spec.base): r for r in pending
-        }
-        remaining = set(futures)
-        while remaining:
-            finished, remaining = wait(remaining, return_when=FIRST_COMPLETED)
-            for future in finished:
-                outcome = future.result()
-                outcomes[outcome.run_id] = outcome
-                bar.update(1)
-            done_here = len(pending) - len(remaining)
-            per_run = (time.perf_counter() - started) / max(1, done_here)
-            bar.set_postfix(
-                running=min(jobs, len(remaining)),
-                failed=sum(o.status == "failed" for o in outcomes.values()),
-                eta=f"{per_run * len(remaining) / max(1, jobs) / 60:.0f}min",
-            )
+
+    def record(outcome: RunOutcome, remaining: int, parallel: int) -> None:
+        outcomes[outcome.run_id] = outcome
+        bar.update(1)
+        per_run = (time.perf_counter() - started) / max(1, len(pending) - remaining)
+        bar.set_postfix(
+            running=min(parallel, remaining),
+            failed=sum(o.status == "failed" for o in outcomes.values()),
+            eta=f"{per_run * remaining / max(1, parallel) / 60:.0f}min",
+        )
+
+    if backend == "ray":
+        _run_on_ray(pending, spec.base, address, record)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=context) as pool:
+            futures: set[Future[RunOutcome]] = {pool.submit(run_one, r, spec.base) for r in pending}
+            while futures:
+                finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    record(future.result(), len(futures), jobs)
     bar.close()
     return [outcomes[r.id] for r in runs]
+
+
+def _run_on_ray(pending: list[Run], base: dict[str, Any], address: str | None, record: Any) -> None:
+    """Each run as a Ray task of one CPU; the outcomes as they come."""
+    ray = require("ray", "ray", "The Ray backend of advice-gym sweep")
+    if not ray.is_initialized():
+        ray.init(address=address, include_dashboard=False, logging_level="ERROR")
+    cpus = int(ray.cluster_resources().get("CPU", 1))
+    task = ray.remote(num_cpus=1)(run_one)
+    refs = [task.remote(r, base) for r in pending]
+    while refs:
+        finished, refs = ray.wait(refs, num_returns=1)
+        record(ray.get(finished[0]), len(refs), cpus)
 
 
 def _bar(total: int, enabled: bool) -> Any:
