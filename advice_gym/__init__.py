@@ -22,6 +22,7 @@ from advice_gym.advisors import (
 )
 from advice_gym.errors import AdvisorError, AdvisorFileError
 from advice_gym.guided_env import AGENT, NO_ACTION, GuidedEnv, request_commitments
+from advice_gym.vector import GuidedVectorEnv
 
 __version__ = "0.1.0"
 
@@ -36,6 +37,7 @@ __all__ = [
     "Compose",
     "FlattenDict",
     "GuidedEnv",
+    "GuidedVectorEnv",
     "MLPAdvisor",
     "Normalize",
     "RandomAdvisor",
