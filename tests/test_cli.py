@@ -224,7 +224,7 @@ def _broken_native(tmp_path) -> str:
         (["--set", "agent.bogus=1"], "agent.bogus: unknown key"),
         (["--method", "lea-v", "--set", "advice.random_advisor=false"], "needs at least 1"),
         (["--method", "finetune"], "finetune_from"),
-        (["--zoo", "Nothing"], "no advisors for 'Nothing'"),
+        (["--zoo", "Nothing"], "no shipped advisor matches 'Nothing'"),
     ],
 )
 def test_user_errors_are_one_line_and_status_2(tmp_path, capsys, args, message):

@@ -48,7 +48,11 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
             "policy.onnx:onnx,squashed=true,name=expert"
         ),
     )
-    parser.add_argument("--zoo", metavar="TARGET", help="add the shipped advisors, e.g. Hopper")
+    parser.add_argument(
+        "--zoo",
+        metavar="PATTERN",
+        help="add the shipped advisors matching PATTERN, e.g. 'td3-Hopper*' (see advice-gym zoo)",
+    )
     parser.add_argument("--restart", action="store_true", help="ignore an existing checkpoint")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser

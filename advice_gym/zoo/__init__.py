@@ -10,6 +10,7 @@ on its source task and on its target, with the forward distance where the task h
 from __future__ import annotations
 
 import json
+from fnmatch import fnmatch
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -23,20 +24,31 @@ ZOO_DIR = Path(str(resources.files(__package__)))
 """The folder of the shipped advisors."""
 
 
-def zoo_files(target: str = "Hopper") -> list[Path]:
-    """The shipped advisor files whose name mentions ``target``, sorted."""
-    return sorted(p for p in ZOO_DIR.glob("*.safetensors") if target in p.name)
+def zoo_files(select: str = "td3-Hopper*") -> list[Path]:
+    """The shipped advisor files, sorted: those whose name matches ``select`` (a glob pattern
+    over the file stems, e.g. ``"td3-Walker2d*"`` or ``"ddpg-Hopper-strong"``), or whose name
+    contains it when it has no ``*``.
+
+    Example:
+        >>> [p.stem for p in zoo_files("td3-Walker2dBig*")]
+        ['td3-Walker2dBigFoot']
+    """
+    files = ZOO_DIR.glob("*.safetensors")
+    if "*" in select or "?" in select:
+        return sorted(p for p in files if fnmatch(p.stem, select))
+    return sorted(p for p in files if select in p.name)
 
 
-def load_zoo(target: str = "Hopper") -> list[MLPAdvisor]:
-    """Load the shipped advisors for ``target``, named after their files.
+def load_zoo(select: str = "td3-Hopper*") -> list[MLPAdvisor]:
+    """Load the shipped advisors that :func:`zoo_files` selects, named after their files.
 
     Raises:
-        FileNotFoundError: if none is shipped for ``target``.
+        FileNotFoundError: if none matches.
     """
-    files = zoo_files(target)
+    files = zoo_files(select)
     if not files:
-        raise FileNotFoundError(f"no advisors for {target!r} are shipped in {__package__}")
+        shipped = ", ".join(p.stem for p in sorted(ZOO_DIR.glob("*.safetensors")))
+        raise FileNotFoundError(f"no shipped advisor matches {select!r}; the zoo has {shipped}")
     return [load_actor(path, name=path.stem) for path in files]
 
 
