@@ -53,7 +53,7 @@ def ours(method: str, steps: int, warmup: int) -> float:
             "tensorboard": False,
         }
     )
-    trainer = Trainer(config, load_zoo("Hopper") if method != "none" else [])
+    trainer = Trainer(config, load_zoo("td3-Hopper*") if method != "none" else [])
     trainer.run(resume=False, stop_after_steps=warmup)
     start = time.perf_counter()
     trainer.run(resume=False)

@@ -1,7 +1,8 @@
 """The main job: LEA-V against DDPG on Hopper-v5, with the shipped advisor library.
 
-The library is the three TD3 advisors of ``advice_gym/zoo`` (trained on HopperGravityOneAndHalf,
-HopperBigFoot and HopperSmallTorso: other dynamics than the target's) plus the random advisor.
+The library is the shipped TD3 advisors for Hopper (``advice_gym/zoo/td3-Hopper*``, trained on
+source tasks with other dynamics than the target's; ``advice-gym zoo`` lists them and their
+measured returns) plus the random advisor.
 Both runs share every hyperparameter (DDPG, 256x256, batch 256, one update per step) and run
 side by side, one process each. Outputs: a ``metrics.csv`` per run, ``curves.png``, and a
 summary table (printed, and written to ``summary.md``).
@@ -21,6 +22,8 @@ from pathlib import Path
 import numpy as np
 
 METHODS = {"LEA-V": "lea-v", "DDPG": "none"}
+LIBRARY = "td3-Hopper*"
+"""The shipped advisors of the main job (a pattern of ``advice_gym.zoo.zoo_files``)."""
 
 
 def train_one(label: str, seed: int, steps: int, out: Path, progress: bool) -> Path:
@@ -43,7 +46,7 @@ def train_one(label: str, seed: int, steps: int, out: Path, progress: bool) -> P
             "tensorboard": True,
         }
     )
-    advisors = load_zoo("Hopper") if method != "none" else []
+    advisors = load_zoo(LIBRARY) if method != "none" else []
     Trainer(config, advisors).run()
     return Path(config.out_dir)
 
@@ -105,7 +108,8 @@ def main() -> None:
     from advice_gym.algorithms.common.plotting import plot_curves
     from advice_gym.zoo import zoo_files
 
-    print("advisors:", ", ".join(p.stem for p in zoo_files("Hopper")), "+ random")
+    library = zoo_files(LIBRARY)
+    print("advisors:", ", ".join(p.stem for p in library), "+ random")
     jobs = [(label, seed) for seed in range(args.seeds) for label in METHODS]
     started = time.perf_counter()
     context = multiprocessing.get_context("spawn")
@@ -119,7 +123,7 @@ def main() -> None:
     png = plot_curves(
         {label: [folder / "metrics.csv" for folder in paths] for label, paths in runs.items()},
         args.out / "curves.png",
-        title="Hopper-v5: LEA-V (3 TD3 advisors + random) vs DDPG",
+        title=f"Hopper-v5: LEA-V ({len(library)} TD3 advisors + random) vs DDPG",
         span=5,
     )
     table = markdown(summarise(runs, args.threshold))
