@@ -40,3 +40,38 @@ def hopper() -> gym.Env:
     env = gym.make("Hopper-v5")
     yield env
     env.close()
+
+
+def quick_train_args(out: object, steps: int = 200, warmup: int = 100, hidden: str = "[16]"):
+    """``advice-gym train`` flags for a short run: few steps, one evaluation, a tiny network."""
+    return [
+        "--steps",
+        str(steps),
+        "--set",
+        f"eval_every={steps}",
+        "--set",
+        "eval_episodes=1",
+        "--set",
+        f"agent.warmup_steps={warmup}",
+        "--set",
+        "agent.batch_size=32",
+        "--set",
+        f"agent.hidden_sizes={hidden}",
+        "--set",
+        "tensorboard=false",
+        "--out",
+        str(out),
+        "--quiet",
+    ]
+
+
+def swing_up(obs: np.ndarray) -> np.ndarray:
+    """A Pendulum-v1 controller: energy pumping, then PD near the top (about -130).
+
+    Pendulum's dynamics are ``theta'' = 15 sin(theta) + 3 u``; the energy is 15 at the top.
+    """
+    cos, velocity = obs[:, 0], obs[:, 2]
+    energy = 0.5 * velocity**2 + 15.0 * cos
+    pump = np.clip(0.5 * (15.0 - energy) * np.sign(velocity + 1e-6), -2.0, 2.0)
+    balance = np.clip(-10.0 * np.arctan2(obs[:, 1], cos) - 2.0 * velocity, -2.0, 2.0)
+    return np.where(cos > 0.85, balance, pump)[:, None]

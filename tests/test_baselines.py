@@ -9,6 +9,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import quick_train_args, swing_up
 
 torch = pytest.importorskip("torch")
 
@@ -25,19 +26,10 @@ def _pd(obs: np.ndarray) -> np.ndarray:
     return np.clip(-10.0 * angle - obs[:, 2], -2.0, 2.0)[:, None]
 
 
-def _swing_up(obs: np.ndarray) -> np.ndarray:
-    """Energy pumping, then PD near the top: about -130 on Pendulum-v1 (DDPG reaches ~-150)."""
-    cos, velocity = obs[:, 0], obs[:, 2]
-    energy = 0.5 * velocity**2 + 15.0 * cos  # theta'' = 15 sin(theta) + 3 u; 15 at the top
-    pump = np.clip(0.5 * (15.0 - energy) * np.sign(velocity + 1e-6), -2.0, 2.0)
-    balance = np.clip(-10.0 * np.arctan2(obs[:, 1], cos) - 2.0 * velocity, -2.0, 2.0)
-    return np.where(cos > 0.85, balance, pump)[:, None]
-
-
 PD = CallableAdvisor(_pd, name="pd")
 ANTI = CallableAdvisor(lambda obs: -_pd(obs), name="anti")
-GOOD = CallableAdvisor(_swing_up, name="good")
-BAD = CallableAdvisor(lambda obs: -_swing_up(obs), name="bad")
+GOOD = CallableAdvisor(swing_up, name="good")
+BAD = CallableAdvisor(lambda obs: -swing_up(obs), name="bad")
 
 
 def _config(tmp_path, method, steps=2000, **extra):
@@ -187,23 +179,7 @@ def test_cli_trains_the_baselines_on_hopper_with_zoo_advisors(tmp_path, method):
             "--method",
             method,
             *args,
-            "--steps",
-            "300",
-            "--set",
-            "eval_every=300",
-            "--set",
-            "eval_episodes=1",
-            "--set",
-            "agent.warmup_steps=100",
-            "--set",
-            "agent.batch_size=32",
-            "--set",
-            "agent.hidden_sizes=[32]",
-            "--set",
-            "tensorboard=false",
-            "--out",
-            str(tmp_path),
-            "--quiet",
+            *quick_train_args(str(tmp_path), steps=300, warmup=100, hidden="[32]"),
         ]
     )
     assert code == 0
@@ -223,23 +199,7 @@ def test_cli_trains_the_baselines_on_a_dm_control_task(tmp_path, method):
             method,
             "--advisor",
             "random",
-            "--steps",
-            "200",
-            "--set",
-            "eval_every=200",
-            "--set",
-            "eval_episodes=1",
-            "--set",
-            "agent.warmup_steps=50",
-            "--set",
-            "agent.batch_size=32",
-            "--set",
-            "agent.hidden_sizes=[32]",
-            "--set",
-            "tensorboard=false",
-            "--out",
-            str(tmp_path),
-            "--quiet",
+            *quick_train_args(str(tmp_path), steps=200, warmup=50, hidden="[32]"),
         ]
     )
     assert code == 0

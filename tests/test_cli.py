@@ -9,6 +9,7 @@ import warnings
 
 import gymnasium as gym
 import pytest
+from conftest import quick_train_args
 
 pytest.importorskip("torch")
 
@@ -85,23 +86,7 @@ def test_train_on_a_source_task_from_a_fresh_process(tmp_path):
         "advice_gym/HopperBigFoot-v0",
         "--method",
         "none",
-        "--steps",
-        "200",
-        "--set",
-        "eval_every=200",
-        "--set",
-        "eval_episodes=1",
-        "--set",
-        "agent.warmup_steps=100",
-        "--set",
-        "agent.batch_size=32",
-        "--set",
-        "agent.hidden_sizes=[16]",
-        "--set",
-        "tensorboard=false",
-        "--out",
-        str(tmp_path / "run"),
-        "--quiet",
+        *quick_train_args(str(tmp_path / "run"), steps=200, warmup=100, hidden="[16]"),
         cwd=tmp_path,
     )
     assert run.returncode == 0, run.stderr
@@ -135,23 +120,7 @@ def test_a_clean_halfcheetah_source_task_run_prints_no_warning(tmp_path):
             "lea-p",
             "--advisor",
             "random",
-            "--steps",
-            "150",
-            "--set",
-            "eval_every=150",
-            "--set",
-            "eval_episodes=1",
-            "--set",
-            "agent.warmup_steps=50",
-            "--set",
-            "agent.batch_size=32",
-            "--set",
-            "agent.hidden_sizes=[16]",
-            "--set",
-            "tensorboard=false",
-            "--out",
-            str(tmp_path / "run"),
-            "--quiet",
+            *quick_train_args(str(tmp_path / "run"), steps=150, warmup=50, hidden="[16]"),
         ],
         capture_output=True,
         text=True,
@@ -179,21 +148,7 @@ def test_random_only_libraries_from_the_command_line(tmp_path):
             "random,name=noise",
             "--set",
             "advice.random_advisor=false",
-            "--steps",
-            "200",
-            "--set",
-            "eval_every=200",
-            "--set",
-            "eval_episodes=1",
-            "--set",
-            "agent.warmup_steps=50",
-            "--set",
-            "agent.batch_size=32",
-            "--set",
-            "tensorboard=false",
-            "--out",
-            str(tmp_path / "run"),
-            "--quiet",
+            *quick_train_args(str(tmp_path / "run"), steps=200, warmup=50, hidden="[256, 256]"),
         ]
     )
     assert code == 0

@@ -17,15 +17,6 @@ from adapters.agents.sb3 import ExecutedActionReplayBuffer, LEASelection  # noqa
 from advice_gym import CallableAdvisor, GuidedEnv, request_commitments  # noqa: E402
 
 
-def _swing_up(obs: np.ndarray) -> np.ndarray:
-    """Energy pumping, then PD near the top: about -130 on Pendulum-v1."""
-    cos, velocity = obs[:, 0], obs[:, 2]
-    energy = 0.5 * velocity**2 + 15.0 * cos
-    pump = np.clip(0.5 * (15.0 - energy) * np.sign(velocity + 1e-6), -2.0, 2.0)
-    balance = np.clip(-10.0 * np.arctan2(obs[:, 1], cos) - 2.0 * velocity, -2.0, 2.0)
-    return np.where(cos > 0.85, balance, pump)[:, None]
-
-
 class _CommitEvery(BaseCallback):
     """Commits every sub-env to advisor 0 every 7 steps, and records the step infos."""
 
