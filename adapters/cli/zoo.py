@@ -63,13 +63,21 @@ def _finished(checkpoint: Path, total_steps: int, max_episodes: int | None) -> b
 
 
 def _train_seconds(run_dir: Path) -> float | None:
+    """The run's training wall time: recorded in its checkpoint, or (for runs written before
+    the trainer recorded it, never resumed) its steps over the steps/s of its last metrics."""
+    import csv
+
     from advice_gym.algorithms.common.checkpoint import load_checkpoint
 
     checkpoint = run_dir / "checkpoint.pt"
     if not checkpoint.exists():
         return None
     seconds = load_checkpoint(checkpoint)["counters"].get("elapsed_s")
-    return None if seconds is None else round(float(seconds), 1)
+    if seconds is not None:
+        return round(float(seconds), 1)
+    with (run_dir / "metrics.csv").open() as handle:
+        last = list(csv.DictReader(handle))[-1]
+    return round(float(last["step"]) / float(last["steps_per_s"]), 1)
 
 
 def build_recipe(
