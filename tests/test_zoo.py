@@ -87,3 +87,10 @@ def test_zoo_list_prints_the_manifest(capsys):
     assert "advisors in" in out
     for entry in zoo.read_manifest():
         assert entry["file"].removesuffix(".safetensors") in out
+
+
+def test_zoo_list_as_markdown(capsys):
+    assert main(["zoo", "--markdown"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].startswith("| advisor | source task |")
+    assert len(lines) == 2 + len(zoo.read_manifest())

@@ -33,6 +33,7 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         "--runs", type=Path, default=Path("runs/zoo"), help="build: where the training runs go"
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--markdown", action="store_true", help="list: as a markdown table")
     return parser
 
 
@@ -161,13 +162,40 @@ def _write_manifest(into: Path, entries: list[dict[str, Any]]) -> None:
 
 
 def _fmt(value: Any) -> str:
-    return "-" if value is None else f"{value:.0f}" if isinstance(value, float) else str(value)
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.1f}" if abs(value) < 10 else f"{value:.0f}"
+    return str(value)
 
 
-def _list() -> int:
+def _markdown(entries: list[dict[str, Any]]) -> None:
+    print(
+        "| advisor | source task | target | steps | train time | source: return / discounted "
+        "/ x distance / length | target: return / discounted / x distance / length |"
+    )
+    print("|---|---|---|---|---|---|---|")
+
+    def cells(m: dict[str, Any]) -> str:
+        return " / ".join(_fmt(m.get(k)) for k in ("return", "discounted_return", "x_distance"))
+
+    for e in entries:
+        s, t = e["measured"]["source"], e["measured"]["target"]
+        minutes = "-" if e["train_seconds"] is None else f"{e['train_seconds'] / 60:.0f} min"
+        print(
+            f"| {Path(e['file']).stem} | {e['source_task']} | {e['target']} | "
+            f"{_fmt(e['training_steps'])} | {minutes} | {cells(s)} / {_fmt(s['length'])} | "
+            f"{cells(t)} / {_fmt(t['length'])} |"
+        )
+
+
+def _list(markdown: bool = False) -> int:
     from advice_gym.zoo import ZOO_DIR, read_manifest
 
     entries = read_manifest()
+    if markdown:
+        _markdown(entries)
+        return 0
     header = (
         f"{'advisor':<34} {'source task':<40} {'steps':>7} {'src ret':>8} {'tgt ret':>8} "
         f"{'tgt disc':>8} {'tgt x':>6}"
@@ -194,7 +222,7 @@ def _list() -> int:
 def run(args: argparse.Namespace) -> int:
     """List the manifest, or build recipes."""
     if args.action == "list":
-        return _list()
+        return _list(args.markdown)
     if args.into is None:
         raise ValueError("zoo build needs --into FOLDER (advice_gym/zoo to update the shipped zoo)")
     from advice_gym.zoo import recipe_files
