@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import os
 import subprocess
 import sys
 import warnings
@@ -200,3 +201,28 @@ def test_a_user_error_in_a_fresh_process_has_no_traceback_unless_debug(tmp_path)
     assert run.stderr.strip() == "advice-gym: error: /missing.zip: does not exist"
     debug = _run_cli("train", "--debug", "--advisor", "/missing.zip:sb3", cwd=tmp_path)
     assert debug.returncode == 1 and "Traceback" in debug.stderr
+
+
+def test_a_headless_dm_control_run_prints_no_warning(tmp_path):
+    pytest.importorskip("shimmy")
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY")}
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "adapters.cli",
+            "train",
+            "--env-id",
+            "dm_control/cartpole-balance-v0",
+            "--method",
+            "none",
+            *quick_train_args(tmp_path / "run", steps=60, warmup=30),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stderr == "" and "warning" not in run.stdout.lower()

@@ -13,6 +13,7 @@ and a resumed run continues exactly as an uninterrupted one.
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,10 +39,16 @@ __all__ = ["Trainer", "TrainResult", "make_env", "evaluate"]
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     """``gym.make`` with dm_control registered and ``Dict`` observations flattened."""
     if env_id.startswith("dm_control/"):
-        import shimmy
+        with warnings.catch_warnings():
+            # dm_control probes GLFW first; on a headless machine GLFW warns that DISPLAY is
+            # unset before dm_control moves on to EGL or OSMesa. Nothing to act on.
+            warnings.filterwarnings("ignore", message=".*DISPLAY environment variable")
+            import shimmy
 
-        gym.register_envs(shimmy)
-    env = gym.make(env_id, **kwargs)
+            gym.register_envs(shimmy)
+            env = gym.make(env_id, **kwargs)
+    else:
+        env = gym.make(env_id, **kwargs)
     if isinstance(env.observation_space, gym.spaces.Dict):
         env = gym.wrappers.FlattenObservation(env)
     return env
