@@ -161,10 +161,10 @@ class AdvisorLibrary:
                     value = advice[found][rows][:1]
                     failures.append((found, "returned non-finite values", value, None, rows))
         valid = np.ones((len(self.advisors), batch), dtype=bool)
-        for index, problem, value, cause, rows in sorted(failures, key=lambda f: f[0]):
-            self._fail(index, observations, problem, value, cause)
-            valid[index] = False if rows is None else ~rows
-        if not valid.all():
+        if failures:  # the healthy path pays for none of this
+            for index, problem, value, cause, rows in sorted(failures, key=lambda f: f[0]):
+                self._fail(index, observations, problem, value, cause)
+                valid[index] = False if rows is None else ~rows
             advice[~valid] = self.neutral
         if self._scale is not None and self._offset is not None:
             advice *= self._scale
