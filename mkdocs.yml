@@ -6,6 +6,7 @@ nav:
   - Home: index.md
   - GuidedEnv tutorial: guided_env.md
   - Loading advisors: advisors.md
+  - The zoo: zoo.md
   - Source tasks: source_tasks.md
   - Training with LEA: training.md
   - Your own agent: your_agent.md

@@ -94,3 +94,30 @@ def test_zoo_list_as_markdown(capsys):
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0].startswith("| advisor | source task |")
     assert len(lines) == 2 + len(zoo.read_manifest())
+
+
+def test_snapshots_by_steps_and_by_episodes(tmp_path):
+    from advice_gym.algorithms import Trainer, load_config
+
+    config = load_config(
+        overrides={
+            "env_id": "Pendulum-v1",
+            "total_steps": 450,
+            "eval_every": 450,
+            "eval_episodes": 1,
+            "out_dir": str(tmp_path),
+            "progress": False,
+            "tensorboard": False,
+            "advice.method": "none",
+            "agent.hidden_sizes": [8],
+            "agent.batch_size": 16,
+            "agent.warmup_steps": 100,
+            "snapshot_steps": [150, 300],
+            "snapshot_episodes": [2],
+        }
+    )
+    Trainer(config).run()
+    for name, steps, episodes in (("step150", 150, 0), ("step300", 300, 1), ("episode2", 400, 2)):
+        meta = load_actor(tmp_path / f"student_{name}.safetensors").metadata
+        assert meta["training_steps"] == steps and meta["extra"]["episodes"] == episodes
+        assert meta["measured_return"] is None  # a snapshot between evaluations

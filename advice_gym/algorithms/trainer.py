@@ -275,6 +275,10 @@ class Trainer:
                 for _ in range(agent_cfg.gradient_steps):
                     metrics = self.agent.update(self.buffer.sample(agent_cfg.batch_size, self.rng))
             obs, info = next_obs, next_info
+            if self.step in cfg.snapshot_steps:
+                self._save_student(
+                    self.out_dir / f"student_step{self.step}.safetensors", measured=False
+                )
             evaluated = self.step % cfg.eval_every == 0 or self.step == cfg.total_steps
             if evaluated:
                 self._evaluate(logger, metrics, _rate(self.step - started_step, started))

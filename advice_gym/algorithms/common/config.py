@@ -192,6 +192,9 @@ class TrainConfig(_Strict):
     snapshot_episodes: tuple[int, ...] = Field(
         (), description="save the student after these episodes (student_episode<N>.safetensors)"
     )
+    snapshot_steps: tuple[int, ...] = Field(
+        (), description="save the student after these steps (student_step<N>.safetensors)"
+    )
     out_dir: Path = Path("runs/default")
     threads: int = Field(1, ge=1)
     device: str = "cpu"
