@@ -7,6 +7,7 @@ extra) ends with one line on stderr and exit status 2; ``--debug`` shows the tra
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -65,6 +66,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.handler(args))
     try:
         return int(args.handler(args))
+    except BrokenPipeError:  # the reader went away (e.g. `advice-gym zoo | head`)
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115
+        return 0
     except KeyboardInterrupt:
         print("advice-gym: interrupted (a training run keeps its last checkpoint)", file=sys.stderr)
         return 130
