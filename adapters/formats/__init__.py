@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from gymnasium import spaces
 
 from advice_gym import Advisor, RandomAdvisor, load_actor
@@ -98,8 +99,6 @@ def _sb3(path: Path, **kwargs: Any) -> Advisor:
 def _source_box(action_space: spaces.Box, low: Any, high: Any) -> spaces.Box | None:
     if low is None and high is None:
         return None
-    import numpy as np
-
     lo = action_space.low if low is None else np.broadcast_to(low, action_space.shape)
     hi = action_space.high if high is None else np.broadcast_to(high, action_space.shape)
     return spaces.Box(np.asarray(lo, np.float32), np.asarray(hi, np.float32), action_space.shape)
