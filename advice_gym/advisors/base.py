@@ -70,21 +70,23 @@ class SeedableAdvisor(Advisor, Protocol):
         ...
 
 
+def _declared_box(advisor: Advisor, attribute: str) -> spaces.Box | None:
+    space = getattr(advisor, attribute, None)
+    if space is not None and not isinstance(space, spaces.Box):
+        raise TypeError(
+            f"advisor {advisor.name!r} declares an {attribute} of type {type(space).__name__}; "
+            "only gymnasium.spaces.Box is supported"
+        )
+    return space
+
+
 def advisor_action_space(advisor: Advisor) -> spaces.Box | None:
     """Return the advisor's declared ``action_space``, or ``None`` when it declares none.
 
     Raises:
         TypeError: if the advisor declares an ``action_space`` that is not a ``Box``.
     """
-    space = getattr(advisor, "action_space", None)
-    if space is None:
-        return None
-    if not isinstance(space, spaces.Box):
-        raise TypeError(
-            f"advisor {advisor.name!r} declares an action_space of type {type(space).__name__}; "
-            "only gymnasium.spaces.Box is supported"
-        )
-    return space
+    return _declared_box(advisor, "action_space")
 
 
 def advisor_source_space(advisor: Advisor) -> spaces.Box | None:
@@ -93,15 +95,7 @@ def advisor_source_space(advisor: Advisor) -> spaces.Box | None:
     Raises:
         TypeError: if the advisor declares one that is not a ``Box``.
     """
-    space = getattr(advisor, "source_action_space", None)
-    if space is None:
-        return None
-    if not isinstance(space, spaces.Box):
-        raise TypeError(
-            f"advisor {advisor.name!r} declares a source_action_space of type "
-            f"{type(space).__name__}; only gymnasium.spaces.Box is supported"
-        )
-    return space
+    return _declared_box(advisor, "source_action_space")
 
 
 def observation_batch_size(observations: Any) -> int:
