@@ -73,7 +73,14 @@ def test_lea_selection_commits_to_the_advisor_the_critic_prefers():
     good = CallableAdvisor(lambda obs: np.full((len(obs), 1), 1.2), name="good")
     bad = CallableAdvisor(lambda obs: np.full((len(obs), 1), -1.5), name="bad")
     venv = LEASelection(
-        DummyVecEnv([lambda: GuidedEnv(gym.make("Pendulum-v1"), [good, bad], commitment=2)] * 2),
+        DummyVecEnv(
+            [
+                lambda: GuidedEnv(
+                    gym.make("Pendulum-v1"), [good, bad], commitment=2, random_advisor=False
+                )
+            ]
+            * 2
+        ),
         reuse_prob=1.0,
         seed=0,
     )
