@@ -228,3 +228,20 @@ def test_a_new_format_is_one_registration():
             register_format(FORMATS["constant"])
     finally:
         del FORMATS["constant"]
+
+
+def test_a_shipped_advisor_is_named_by_its_zoo_entry():
+    from advice_gym import AdvisorFileError
+    from advice_gym.zoo import load_zoo
+
+    env = gym.make("Hopper-v5")
+    spaces = {"observation_space": env.observation_space, "action_space": env.action_space}
+    (library_advisor,) = load_library([{"format": "zoo", "path": "td3-HopperBigFoot"}], **spaces)
+    (shipped,) = load_zoo("td3-HopperBigFoot")
+    assert library_advisor.name == "td3-HopperBigFoot"
+    obs = np.stack([env.reset(seed=s)[0] for s in range(4)])
+    np.testing.assert_array_equal(library_advisor(obs), shipped(obs))
+    with pytest.raises(AdvisorSpecError, match=r"td3-HopperHuge: the zoo has no such .*BigFoot"):
+        load_advisor("zoo", "td3-HopperHuge", **spaces)
+    with pytest.raises(AdvisorFileError, match=r"observation shape is \(17,\) but .* \(11,\)"):
+        load_advisor("zoo", "td3-Walker2dBigFoot", **spaces)

@@ -56,6 +56,23 @@ def test_the_grid_expands_to_stable_folders(tmp_path):
     ]
 
 
+def test_excluded_conditions_are_left_out_and_library_sizes_are_checked(tmp_path):
+    spec = load_spec(_spec(tmp_path, "  random-1: [{format: random}]"))
+    pruned = spec.model_copy(update={"methods": ("lea-v", "rpl"), "exclude": ("rpl/random-2/*",)})
+    conditions = {"/".join(r.condition) for r in pruned.runs(tmp_path)}
+    assert conditions == {
+        "lea-v/random-2/default",
+        "lea-v/random-1/default",
+        "rpl/random-1/default",
+    }
+    too_many = pruned.model_copy(update={"exclude": ()})
+    with pytest.raises(ValueError, match=r"rpl/random-2/default: .*at most 1 .* with exclude"):
+        too_many.runs(tmp_path)
+    unused = pruned.model_copy(update={"exclude": ("rpl/random-2/*", "a2t/*")})
+    with pytest.raises(ValueError, match=r"\['a2t/\*'\] match no condition"):
+        unused.runs(tmp_path)
+
+
 def test_bad_specs_are_one_line_user_errors(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: x\nmethods: [lea-q]\nseeds: [0]\n")
@@ -122,3 +139,21 @@ def test_the_ray_backend_gives_the_local_backends_metrics(tmp_path):
     for run in spec.runs(tmp_path / "local"):
         other = tmp_path / "ray" / run.id
         assert _metrics(run.folder) == _metrics(other), run.id
+
+
+def test_a_baseline_run_in_one_variant_serves_every_variant(tmp_path):
+    extra = "variants:\n  C=1: {advice.commitment: 1}\n  C=3: {advice.commitment: 3}\n"
+    extra += 'exclude: ["none/*/C=3"]'
+    spec = _spec(tmp_path, extra)
+    root = tmp_path / "sweep"
+    assert main(["sweep", str(spec), "--out", str(root), "--jobs", "2", "--quiet"]) == 0
+    assert main(["report", str(root), "--reps", "200"]) == 0
+    rows = {
+        line.split(" | ")[0][2:]: line.split(" | ")
+        for line in (root / "report.md").read_text().splitlines()
+        if line.startswith("| lea-v") or line.startswith("| none")
+    }
+    assert set(rows) == {"none/C=1", "lea-v/C=1", "lea-v/C=3"}
+    for label in ("lea-v/C=1", "lea-v/C=3"):
+        ratio, improvement = rows[label][5], rows[label][6]
+        assert float(ratio) > 0 and 0.0 <= float(improvement.split()[0]) <= 1.0

@@ -3,9 +3,10 @@
 Per condition (method, library, variant), the final performance of a run is the mean of its
 last ``last_evaluations`` evaluations (never the best one). Across seeds: the interquartile
 mean with a stratified-bootstrap 95% confidence interval, the probability of improvement over
-DDPG/TD3 without advice (the ``none`` method of the same variant), the time to a threshold,
-and the IQM normalised by that baseline's; all from rliable (Agarwal et al. 2021). Curves are
-smoothed as in the LEA paper, an exponential moving average over 10 evaluations.
+DDPG/TD3 without advice (the ``none`` method of the same variant, or its only condition), the
+time to a threshold, and the IQM normalised by that baseline's; all from rliable (Agarwal et
+al. 2021). Curves are smoothed as in the LEA paper, an exponential moving average over 10
+evaluations.
 """
 
 from __future__ import annotations
@@ -137,12 +138,14 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
 
     estimates, intervals = rly.get_interval_estimates(scores, iqm, reps=reps)
     baselines = {c.variant: c for c in conditions if c.method == "none"}
+    only_baseline = next(iter(baselines.values())) if len(baselines) == 1 else None
     lines = [
         f"# {spec.name}",
         "",
         f"Final performance: the mean of each run's last {last} evaluations (the student alone);",
         "IQM over seeds with a stratified-bootstrap 95% CI (rliable); P(> none): the probability",
-        "of improvement over the method `none` (no advice) of the same variant, with its CI.",
+        "of improvement over the method `none` (no advice) of the same variant (or the only",
+        "`none` condition when the sweep runs it in one variant), with its CI.",
         "",
         "| method | library | seeds | final, mean ± std | IQM [95% CI] | IQM / none | P(> none) |"
         + (" time to threshold |" if spec.threshold is not None else ""),
@@ -152,7 +155,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
         key = cond.label + f" [{cond.library}]"
         finals = cond.finals(last)
         low, high = intervals[key][:, 0]
-        base = baselines.get(cond.variant)
+        base = baselines.get(cond.variant, only_baseline)
         ratio, improvement = "-", "-"
         if base is not None and base is not cond:
             base_key = base.label + f" [{base.library}]"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +35,8 @@ class SweepSpec(BaseModel):
         last_evaluations: the final performance of a run is the mean of this many of its
             last evaluations.
         threshold: the return whose first crossing is the time to threshold (optional).
+        exclude: glob patterns over ``method/library/variant``; the conditions they match are
+            left out of the grid (``"rpl/two-advisors/*"``, ``"none/*/beta=1*"``).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -46,6 +49,7 @@ class SweepSpec(BaseModel):
     seeds: tuple[int, ...] = Field(min_length=1)
     last_evaluations: int = Field(5, ge=1)
     threshold: float | None = None
+    exclude: tuple[str, ...] = ()
 
     @field_validator("methods")
     @classmethod
@@ -58,10 +62,16 @@ class SweepSpec(BaseModel):
         return methods
 
     def runs(self, root: Path) -> list[Run]:
-        """Every run of the grid, in a stable order, with its folder under ``root``."""
+        """Every run of the grid, in a stable order, with its folder under ``root``.
+
+        Raises:
+            ValueError: an ``exclude`` pattern that matches no condition, or a condition whose
+                library has a number of advisors its method does not take.
+        """
         from advice_gym.algorithms.methods import METHODS
 
         out: list[Run] = []
+        used: set[str] = set()
         for method, (variant, overrides), seed in itertools.product(
             self.methods, self.variants.items(), self.seeds
         ):
@@ -69,8 +79,22 @@ class SweepSpec(BaseModel):
             advised = entry.guided or entry.prepare is not None
             libraries = self.libraries.items() if advised else [(NO_LIBRARY, ())]
             for library, advisors in libraries:
+                condition = f"{method}/{library}/{variant}"
+                matched = {p for p in self.exclude if fnmatchcase(condition, p)}
+                if matched:
+                    used |= matched
+                    continue
+                try:
+                    entry.check_advisors(len(advisors))
+                except ValueError as exc:
+                    raise ValueError(
+                        f"condition {condition}: {exc} (leave it out with exclude)"
+                    ) from None
                 folder = root / method / library / variant / f"seed{seed}"
                 out.append(Run(method, library, variant, seed, folder, advisors, overrides))
+        unused = [p for p in self.exclude if p not in used]
+        if unused:
+            raise ValueError(f"exclude pattern(s) {unused} match no condition of the grid")
         return out
 
 

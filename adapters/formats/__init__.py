@@ -7,7 +7,7 @@ that format is loaded. Adding a format is one :func:`register_format` call:
 
     >>> from adapters.formats import FORMATS
     >>> sorted(FORMATS)
-    ['native', 'onnx', 'random', 'sb3', 'torchrl']
+    ['native', 'onnx', 'random', 'sb3', 'torchrl', 'zoo']
 """
 
 from __future__ import annotations
@@ -64,6 +64,8 @@ class AdvisorFormat:
         description: one line for help texts.
         options: the options a spec may give, by name.
         needs_path: whether a spec must name a file.
+        resolve: turns the spec's path into the file to load (e.g. a zoo entry's name into
+            the shipped file); ``None`` when the path is the file.
     """
 
     name: str
@@ -71,6 +73,7 @@ class AdvisorFormat:
     description: str
     options: Mapping[str, Option] = field(default_factory=dict)
     needs_path: bool = True
+    resolve: Callable[[Path], Path] | None = None
 
 
 FORMATS: dict[str, AdvisorFormat] = {}
@@ -115,6 +118,16 @@ def _torchrl(path: Path, **kwargs: Any) -> Advisor:
     from adapters.formats.torchrl import load_torchrl_advisor
 
     return load_torchrl_advisor(path, **kwargs)
+
+
+def _zoo_file(entry: Path) -> Path:
+    from advice_gym.zoo import ZOO_DIR
+
+    path = ZOO_DIR / f"{entry.name}.safetensors"
+    if not path.exists():
+        shipped = ", ".join(sorted(p.stem for p in ZOO_DIR.glob("*.safetensors")))
+        raise AdvisorSpecError(f"advisor {entry}: the zoo has no such advisor (it has {shipped})")
+    return path
 
 
 def _random(path: None, *, name: str, action_space: spaces.Box, **_: Any) -> Advisor:
@@ -164,6 +177,14 @@ register_format(
             "low": _BOUND,
             "high": _BOUND,
         },
+    )
+)
+register_format(
+    AdvisorFormat(
+        "zoo",
+        _native,
+        "a shipped advisor, by name (see advice-gym zoo list): path: td3-Walker2dBigFoot",
+        resolve=_zoo_file,
     )
 )
 register_format(
@@ -234,7 +255,7 @@ def load_advisor(
         ...              action_space=env.action_space)
         Traceback (most recent call last):
         ...
-        adapters.formats.AdvisorSpecError: advisor a.zip: unknown format 'zip' (known: native, onnx, random, sb3, torchrl)
+        adapters.formats.AdvisorSpecError: advisor a.zip: unknown format 'zip' (known: native, onnx, random, sb3, torchrl, zoo)
     """  # noqa: E501
     who = f"advisor {path}" if path is not None else f"advisor {name or format!r}"
     fmt = FORMATS.get(format)
@@ -248,7 +269,7 @@ def load_advisor(
     if not fmt.needs_path and path is not None:
         raise AdvisorSpecError(f"{who}: format {format!r} takes no file, got {path}")
     if path is not None:
-        path = Path(path)
+        path = Path(path) if fmt.resolve is None else fmt.resolve(Path(path))
         if not path.exists():
             from advice_gym.errors import AdvisorFileError
 

@@ -110,15 +110,19 @@ class Method:
 
     def check_library(self, advisors: Sequence[Advisor]) -> None:
         """Raise a ``ValueError`` naming the method when the library has too few or too many."""
-        n = len(advisors)
+        self.check_advisors(len(advisors), [a.name for a in advisors])
+
+    def check_advisors(self, n: int, names: Sequence[str] | None = None) -> None:
+        """Raise a ``ValueError`` naming the method when it does not take ``n`` advisors."""
         if n < self.min_advisors:
             raise ValueError(
                 f"method {self.name!r} needs at least {self.min_advisors} advisor(s), got {n}"
             )
         if self.max_advisors is not None and n > self.max_advisors:
+            listed = f": {list(names)}" if names is not None else ""
             raise ValueError(
-                f"method {self.name!r} takes at most {self.max_advisors} advisor(s), got {n}: "
-                f"{[a.name for a in advisors]}"
+                f"method {self.name!r} takes at most {self.max_advisors} advisor(s), got {n}"
+                + listed
             )
 
 

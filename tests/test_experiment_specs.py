@@ -1,0 +1,81 @@
+"""The paper's experiments as sweep specs: each ``cpu`` spec is its ``paper`` spec scaled down,
+and every paper spec expands and starts."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("torch")
+
+from adapters.experiments.runner import run_one
+from adapters.experiments.spec import load_spec
+
+EXPERIMENTS = Path(__file__).resolve().parent.parent / "experiments"
+PAPER = sorted((EXPERIMENTS / "paper").glob("*.yaml"))
+CPU = sorted((EXPERIMENTS / "cpu").glob("*.yaml"))
+FIGURES = ("fig3", "fig4", "fig5", "fig6")
+
+
+def test_every_figure_has_a_paper_and_a_cpu_spec():
+    for figure in FIGURES:
+        assert any(p.name.startswith(figure) for p in PAPER), figure
+        assert any(p.name.startswith(figure) for p in CPU), figure
+
+
+@pytest.mark.parametrize("path", PAPER, ids=lambda p: p.stem)
+def test_paper_specs_run_the_papers_protocol(path, tmp_path):
+    spec = load_spec(path)
+    assert spec.base["preset"] == "authors"
+    assert spec.base["total_steps"] == 2_000_000
+    assert spec.base["eval_episodes"] == 10
+    assert len(spec.seeds) == 5
+    assert len({r.folder for r in spec.runs(tmp_path)}) == len(spec.runs(tmp_path))
+
+
+@pytest.mark.parametrize("path", CPU, ids=lambda p: p.stem)
+def test_cpu_specs_are_their_paper_spec_scaled_down(path):
+    spec = load_spec(path)
+    stem = path.stem.split("-")[0]
+    papers = [load_spec(p) for p in PAPER if p.name.startswith(stem)]
+    paper = next(p for p in papers if p.base["env_id"] == spec.base["env_id"])
+    assert (spec.methods, spec.libraries, spec.variants, spec.exclude) == (
+        paper.methods,
+        paper.libraries,
+        paper.variants,
+        paper.exclude,
+    )
+    assert spec.base["preset"] == paper.base["preset"] == "authors"
+    assert len(spec.seeds) >= 3
+    assert spec.base["total_steps"] < paper.base["total_steps"]
+
+
+TINY = {
+    "total_steps": 300,
+    "eval_every": 300,
+    "eval_episodes": 1,
+    "checkpoint_every": 300,
+    "tensorboard": False,
+    "agent": {"warmup_steps": 100, "train_freq": 100, "gradient_steps": 2, "batch_size": 32},
+}
+
+
+@pytest.mark.parametrize("path", PAPER, ids=lambda p: p.stem)
+def test_paper_specs_start(path, tmp_path):
+    """One run of each method of the spec, for a few steps with the spec's advisors."""
+    spec = load_spec(path)
+    firsts = {}
+    for run in spec.runs(tmp_path):
+        firsts.setdefault(run.method, run)
+    assert set(firsts) == set(spec.methods)
+    for run in firsts.values():
+        outcome = run_one(run, {**spec.base, **TINY})
+        assert outcome.status == "done", (run.id, outcome.error)
+        config = json.loads((run.folder / "config.json").read_text())
+        assert config["env_id"] == spec.base["env_id"]
+        assert config["agent"]["optimizer"] == "rmsprop"  # the authors' regime
+        assert config["advice"]["method"] == run.method
+        assert len(config["advice"]["advisors"]) == len(run.advisors)
+        assert (run.folder / "metrics.csv").read_text().count("\n") >= 2
