@@ -67,3 +67,22 @@ def test_main_job_runs_end_to_end(tmp_path, monkeypatch, capsys):
     assert (
         "Command: `python examples/lea_vs_ddpg.py --steps 200" in (out / "summary.md").read_text()
     )
+
+
+def test_the_single_file_ddpg_follows_advice_in_a_short_run():
+    import ddpg_guided_single_file as example
+
+    args = example.parse_args(
+        ["--total-steps", "600", "--learning-starts", "200", "--batch-size", "32"]
+    )
+    counts = example.train(args)
+    assert sum(counts.values()) == 600
+    advised = sum(v for k, v in counts.items() if k != "agent")
+    assert 0 < advised < 400  # consulted at 20% of the 400 learning steps, C = 5 each
+    assert set(counts) == {
+        "td3-HopperBigFoot",
+        "td3-HopperGravityThreeQuarters",
+        "td3-HopperSmallThigh",
+        "random",
+        "agent",
+    }

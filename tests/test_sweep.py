@@ -156,4 +156,5 @@ def test_a_baseline_run_in_one_variant_serves_every_variant(tmp_path):
     assert set(rows) == {"none/C=1", "lea-v/C=1", "lea-v/C=3"}
     for label in ("lea-v/C=1", "lea-v/C=3"):
         ratio, improvement = rows[label][5], rows[label][6]
-        assert float(ratio) > 0 and 0.0 <= float(improvement.split()[0]) <= 1.0
+        assert ratio == "-"  # Pendulum's returns are negative: a ratio would read backwards
+        assert 0.0 <= float(improvement.split()[0]) <= 1.0

@@ -56,7 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip() or type(exc).__name__
-    return "; ".join(part.strip() for part in text.splitlines() if part.strip())
+    parts = [part.strip() for part in text.splitlines() if part.strip()]
+    line = parts[0] if parts else ""
+    for part in parts[1:]:  # "heading:" then its items reads "heading: item; item"
+        line += (" " if line.endswith(":") else "; ") + part
+    return line
 
 
 def main(argv: Sequence[str] | None = None) -> int:

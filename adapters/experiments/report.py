@@ -159,7 +159,9 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
         ratio, improvement = "-", "-"
         if base is not None and base is not cond:
             base_key = base.label + f" [{base.library}]"
-            ratio = f"{float(estimates[key][0]) / float(estimates[base_key][0]):.2f}"
+            base_iqm = float(estimates[base_key][0])
+            if base_iqm > 0:  # a ratio of negative returns would read backwards
+                ratio = f"{float(estimates[key][0]) / base_iqm:.2f}"
             pair = {"pair": (finals[:, None], base.finals(last)[:, None])}
             p_est, p_ci = rly.get_interval_estimates(
                 pair, rmetrics.probability_of_improvement, reps=reps

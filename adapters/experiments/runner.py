@@ -13,6 +13,7 @@ import multiprocessing
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -86,7 +87,8 @@ def run_sweep(
     Args:
         spec: the sweep.
         root: its folder (on a file system every worker sees, for Ray).
-        jobs: ``local``: the number of processes.
+        jobs: ``local``: the number of processes; 1 runs every run in this process, one
+            after the other (and sets its torch threads to one).
         progress: show one progress line.
         backend: ``local`` (a pool of processes) or ``ray`` (one Ray task of one CPU per run).
         address: ``ray``: the address of an existing cluster (default: start a local one).
@@ -120,16 +122,33 @@ def run_sweep(
 
     if backend == "ray":
         _run_on_ray(pending, spec.base, address, record)
+    elif jobs <= 1:  # in this process, one run after the other
+        for i, r in enumerate(pending):
+            record(run_one(r, spec.base), len(pending) - i - 1, 1)
     else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=context) as pool:
-            futures: set[Future[RunOutcome]] = {pool.submit(run_one, r, spec.base) for r in pending}
-            while futures:
-                finished, futures = wait(futures, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    record(future.result(), len(futures), jobs)
+        _run_in_pool(pending, spec.base, jobs, record)
     bar.close()
     return [outcomes[r.id] for r in runs]
+
+
+def _run_in_pool(pending: list[Run], base: dict[str, Any], jobs: int, record: Any) -> None:
+    """Each run in one of ``jobs`` fresh processes; the outcomes as they come."""
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures: set[Future[RunOutcome]] = {pool.submit(run_one, r, base) for r in pending}
+        while futures:
+            finished, futures = wait(futures, return_when=FIRST_COMPLETED)
+            for future in finished:
+                try:
+                    outcome = future.result()
+                except BrokenProcessPool:
+                    raise RuntimeError(
+                        "a sweep worker process died before its run could report (killed, out "
+                        "of memory, or a script that starts a sweep outside an "
+                        "`if __name__ == '__main__':` block, which every worker re-imports); "
+                        "the finished runs are kept: run the sweep again to go on"
+                    ) from None
+                record(outcome, len(futures), jobs)
 
 
 def _run_on_ray(pending: list[Run], base: dict[str, Any], address: str | None, record: Any) -> None:

@@ -1,0 +1,41 @@
+"""Every fenced ``python`` block of the README and the documentation runs.
+
+Each page is one program: its blocks run in order in one namespace, in a fresh folder (a
+block that writes files writes them there). A block that is not meant to run uses another
+fence (``text``, ``bash``, ``yaml``).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
+FENCE = re.compile(r"^```python\n(.*?)^```$", re.S | re.M)
+
+
+def python_blocks(page: Path) -> list[tuple[int, str]]:
+    """``(first line, code)`` of each fenced python block of ``page``."""
+    text = page.read_text()
+    return [(text[: m.start()].count("\n") + 2, m.group(1)) for m in FENCE.finditer(text)]
+
+
+def test_the_blocks_are_found():
+    blocks = python_blocks(ROOT / "docs" / "index.md")
+    assert blocks and all(code.strip() for _, code in blocks)
+
+
+@pytest.mark.parametrize(
+    "page",
+    [p for p in PAGES if python_blocks(p)],
+    ids=lambda p: str(p.relative_to(ROOT)),
+)
+def test_every_python_block_of_the_page_runs(page, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, object] = {"__name__": "__docs__"}
+    for line, code in python_blocks(page):
+        where = f"{page.relative_to(ROOT)}:{line}"
+        exec(compile(code, where, "exec"), namespace)
