@@ -1,8 +1,8 @@
 """advice-gym: reinforcement learning from a library of possibly unreliable advisor policies.
 
-The core is :class:`GuidedEnv`, a Gymnasium wrapper that puts the advice of every advisor in
+The core is `GuidedEnv`, a Gymnasium wrapper that puts the advice of every advisor in
 the info dict and can follow one advisor for a few steps (commitment), and the
-:class:`Advisor` protocol. It needs only numpy and gymnasium.
+`Advisor` protocol. It needs only numpy and gymnasium.
 """
 
 from advice_gym.advisors import (

@@ -13,7 +13,7 @@ from typing import BinaryIO
 __all__ = ["atomic_write", "user_cache_dir"]
 
 CACHE_ENV = "ADVICE_GYM_CACHE"
-"""Environment variable that overrides :func:`user_cache_dir`."""
+"""Environment variable that overrides `user_cache_dir`."""
 
 
 def atomic_write(path: str | Path, payload: bytes | Callable[[BinaryIO], object]) -> Path:
@@ -29,9 +29,9 @@ def atomic_write(path: str | Path, payload: bytes | Callable[[BinaryIO], object]
             (e.g. ``lambda f: torch.save(state, f)``).
 
     Returns:
-        ``path`` as a :class:`~pathlib.Path`.
+        ``path`` as a `Path`.
 
-    Example:
+    Examples:
         >>> import tempfile
         >>> target = Path(tempfile.mkdtemp()) / "out.bin"
         >>> atomic_write(target, b"abc").read_bytes()
@@ -67,7 +67,7 @@ def user_cache_dir(*parts: str) -> Path:
     ``~/Library/Caches/advice-gym`` on macOS, ``%LOCALAPPDATA%\\advice-gym\\Cache`` on Windows.
     The folder name has a hyphen, so it can never be imported as a Python package.
 
-    Example:
+    Examples:
         >>> import os, tempfile
         >>> os.environ["ADVICE_GYM_CACHE"] = tempfile.mkdtemp()
         >>> user_cache_dir("models").name

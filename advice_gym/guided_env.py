@@ -1,4 +1,4 @@
-"""The :class:`GuidedEnv` wrapper: a library of advisors, their advice in ``info``, commitment."""
+"""The `GuidedEnv` wrapper: a library of advisors, their advice in ``info``, commitment."""
 
 from __future__ import annotations
 
@@ -28,42 +28,42 @@ NO_ACTION = -2
 class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.RecordConstructorArgs):
     """Expose what a library of advisor policies would do, and follow one on request.
 
-    The observation and action spaces are those of ``env``. After :meth:`reset` and after
-    every :meth:`step`, the info dict holds the advice for the observation just returned:
+    The observation and action spaces are those of ``env``. After `reset` and after
+    every `step`, the info dict holds the advice for the observation just returned:
 
     * ``info["advice"]``: float32 array ``(K, *action_shape)``, one row per advisor in the
-      order of :attr:`advisor_names`, clipped to the action space;
+      order of `advisor_names`, clipped to the action space;
     * ``info["advice_valid"]``: bool array ``(K,)``, false for an advisor masked at this step
       (only with ``on_advisor_error="mask"``);
     * ``info["commitment_left"]``: steps the current commitment still overrides the agent.
 
     * ``info["executed_action"]``: float32 array, the action the environment received (all NaN
       after a reset, when none was);
-    * ``info["acted_by"]``: the advisor index whose action was executed, :data:`AGENT` (-1)
-      for the agent's own action, or :data:`NO_ACTION` (-2) after a reset. Counting the
-      values ``>= -1`` over a run (vector autoresets included) gives :attr:`act_counts`.
+    * ``info["acted_by"]``: the advisor index whose action was executed, `AGENT` (-1)
+      for the agent's own action, or `NO_ACTION` (-2) after a reset. Counting the
+      values ``>= -1`` over a run (vector autoresets included) gives `act_counts`.
 
     What advice means when an advisor's source task has other action bounds than ``env``, and
     how advisors are evaluated, is the business of
-    :class:`~advice_gym.advisors.library.AdvisorLibrary` (:attr:`library`).
+    `AdvisorLibrary` (`library`).
 
-    **Commitment** (LEA, sec. 3.8): :meth:`commit` makes the wrapper execute advisor ``k``'s
+    **Commitment** (LEA, sec. 3.8): `commit` makes the wrapper execute advisor ``k``'s
     advice, in place of the agent's action, for the next ``commitment`` steps (the current
     one included). It ends early with the episode. An agent that never commits is never
-    overridden. :attr:`act_counts` counts who acted.
+    overridden. `act_counts` counts who acted.
 
     Args:
         env: the environment, with a ``Box`` action space.
         advisors: the advisor library, in the order of the ``advice`` rows.
         commitment: length ``C`` of a commitment, in steps (paper: 5).
-        random_advisor: append a :class:`~advice_gym.advisors.random.RandomAdvisor` named
+        random_advisor: append a `RandomAdvisor` named
             ``"random"`` (the paper adds one, sec. 3.6); its draws follow ``reset(seed=...)``.
         on_advisor_error: ``"raise"`` stops on an advisor that raises or returns a wrong shape,
-            NaN or inf, with an :class:`~advice_gym.errors.AdvisorError`; ``"mask"`` marks it
+            NaN or inf, with an `AdvisorError`; ``"mask"`` marks it
             invalid for that step instead (its row is the middle of the action space), warns
-            once, and counts it in :attr:`failure_counts`.
+            once, and counts it in `failure_counts`.
 
-    Example:
+    Examples:
         >>> import gymnasium as gym
         >>> import numpy as np
         >>> from advice_gym import CallableAdvisor, GuidedEnv
@@ -180,7 +180,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
         return int(advisor)
 
     def commit(self, advisor: int | str) -> None:
-        """Follow ``advisor`` for the next :attr:`commitment` steps, the coming one included.
+        """Follow ``advisor`` for the next `commitment` steps, the coming one included.
 
         A new call replaces the current commitment.
 
@@ -205,7 +205,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
     def pending_commitment(self) -> int:
         """The committed advisor's index, or -1; setting it commits (-1 cancels, None keeps).
 
-        This setter is what :func:`request_commitments` uses through a vector env's
+        This setter is what `request_commitments` uses through a vector env's
         ``set_attr``.
         """
         return AGENT if self._committed is None else self._committed
@@ -228,7 +228,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
         return counts
 
     def reset_counts(self) -> None:
-        """Set :attr:`act_counts` and :attr:`failure_counts` to zero."""
+        """Set `act_counts` and `failure_counts` to zero."""
         self.act_counts[:] = 0
         self.failure_counts[:] = 0
 
@@ -291,18 +291,18 @@ def request_commitments(
     envs: Any,
     advisors: Sequence[int | str | None],
 ) -> None:
-    """Commit each sub-environment of a vector env of :class:`GuidedEnv` to an advisor.
+    """Commit each sub-environment of a vector env of `GuidedEnv` to an advisor.
 
     Works with Gymnasium's ``SyncVectorEnv`` and ``AsyncVectorEnv`` and with
     Stable-Baselines3's ``VecEnv`` alike (through their ``set_attr``).
 
     Args:
         envs: a Gymnasium vector env or an SB3 ``VecEnv`` whose sub-environments are
-            (wrapped) :class:`GuidedEnv`.
+            (wrapped) `GuidedEnv`.
         advisors: one entry per sub-environment: an advisor index or name to commit to,
-            :data:`AGENT` (-1) to cancel that env's commitment, or ``None`` to leave it as is.
+            `AGENT` (-1) to cancel that env's commitment, or ``None`` to leave it as is.
 
-    Example:
+    Examples:
         >>> import gymnasium as gym
         >>> import numpy as np
         >>> from advice_gym import CallableAdvisor, GuidedEnv

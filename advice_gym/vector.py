@@ -1,6 +1,6 @@
 """Advice for every sub-env of a vector env in one batched evaluation of the library.
 
-:class:`GuidedVectorEnv` is the vector counterpart of :class:`~advice_gym.GuidedEnv`: it wraps
+`GuidedVectorEnv` is the vector counterpart of `GuidedEnv`: it wraps
 a Gymnasium vector env of plain envs, evaluates the whole library on the ``N`` observations at
 once (one stacked product per layer for the MLP advisors), and keeps the commitment of each
 sub-env. Its info keys are those of the per-env path, batched: ``advice (N, K, *A)``,
@@ -38,9 +38,9 @@ class GuidedVectorEnv(gym.vector.VectorWrapper):
         advisors: the library, in the order of the ``advice`` rows.
         commitment: ``C``, the steps a commitment lasts (the current one included).
         random_advisor: append a random advisor named ``"random"``.
-        on_advisor_error: ``"raise"`` or ``"mask"``, as in :class:`~advice_gym.GuidedEnv`.
+        on_advisor_error: ``"raise"`` or ``"mask"``, as in `GuidedEnv`.
 
-    Example:
+    Examples:
         >>> import gymnasium as gym
         >>> import numpy as np
         >>> from advice_gym import CallableAdvisor

@@ -1,4 +1,4 @@
 """Integrations for agents advice-gym did not write: they learn from a GuidedEnv correctly.
 
-* :mod:`adapters.agents.sb3`: Stable-Baselines3's off-policy algorithms (TD3, SAC, DDPG).
+* `adapters.agents.sb3`: Stable-Baselines3's off-policy algorithms (TD3, SAC, DDPG).
 """

@@ -1,12 +1,12 @@
 """Stable-Baselines3 on a GuidedEnv: store what was executed, and choose advice with eq. 5.
 
-When a :class:`~advice_gym.GuidedEnv` follows an advisor, the environment executes the
+When a `GuidedEnv` follows an advisor, the environment executes the
 advisor's action, not the one SB3's policy chose; SB3 would store its own. Two pieces fix
 that and let SB3's off-policy algorithms (TD3, SAC, DDPG) use the advice as LEA does:
 
-* :class:`ExecutedActionReplayBuffer`, a ``replay_buffer_class``: every transition keeps
+* `ExecutedActionReplayBuffer`, a ``replay_buffer_class``: every transition keeps
   ``info["executed_action"]`` (scaled to ``[-1, 1]`` as SB3 stores Box actions);
-* :class:`LEASelection`, a ``VecEnv`` wrapper: at a step with no commitment running, with
+* `LEASelection`, a ``VecEnv`` wrapper: at a step with no commitment running, with
   probability ``reuse_prob``, it scores the advice and the agent's own action with the agent's
   critic (eq. 5) and commits the sub-env to the advisor that wins.
 
@@ -70,11 +70,11 @@ class LEASelection(VecEnvWrapper):
     """LEA's acting rule (eq. 5 and commitment) for an SB3 agent on a VecEnv of GuidedEnvs.
 
     Args:
-        venv: a VecEnv whose sub-envs are (wrapped) :class:`~advice_gym.GuidedEnv`.
+        venv: a VecEnv whose sub-envs are (wrapped) `GuidedEnv`.
         reuse_prob: chance, at a step with no commitment running, to consult the advice.
         seed: of the consultation draws.
 
-    Call :meth:`attach` with the model once it exists. Until the model's ``learning_starts``
+    Call `attach` with the model once it exists. Until the model's ``learning_starts``
     steps have passed (SB3 acts at random then), no advice is consulted.
     """
 

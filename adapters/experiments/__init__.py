@@ -1,9 +1,9 @@
 """Experiments: sweeps of training runs from a YAML spec, and their statistical report.
 
-* :mod:`adapters.experiments.spec`: a grid of methods x advisor libraries x variants x seeds
+* `adapters.experiments.spec`: a grid of methods x advisor libraries x variants x seeds
   on one base configuration, expanded into runs with stable folder names;
-* :mod:`adapters.experiments.runner`: runs them in a pool of processes, resumably;
-* :mod:`adapters.experiments.report`: final performance (mean of the last evaluations), IQM
+* `adapters.experiments.runner`: runs them in a pool of processes, resumably;
+* `adapters.experiments.report`: final performance (mean of the last evaluations), IQM
   with stratified-bootstrap confidence intervals, probability of improvement, time to a
   threshold, learning curves and advisor usage (rliable, matplotlib).
 """

@@ -58,7 +58,7 @@ class Condition:
 def ema(values: NDArray[np.float64], span: int = EMA_SPAN) -> NDArray[np.float64]:
     """Exponential moving average along the last axis, ``alpha = 2 / (span + 1)``.
 
-    Example:
+    Examples:
         >>> ema(np.array([0.0, 10.0, 10.0]), span=3).round(2).tolist()
         [0.0, 5.0, 7.5]
     """

@@ -1,9 +1,9 @@
 """Advisor formats: one registry from a format's name to its loader and options.
 
 A configuration (``advice.advisors`` in YAML) or the command line (``--advisor``) names an
-advisor by format, path, name and options; :func:`load_library` turns a list of such specs
+advisor by format, path, name and options; `load_library` turns a list of such specs
 into advisors. Each format imports its heavy library (torch, ONNX Runtime) only when a file of
-that format is loaded. Adding a format is one :func:`register_format` call:
+that format is loaded. Adding a format is one `register_format` call:
 
     >>> from adapters.formats import FORMATS
     >>> sorted(FORMATS)
@@ -81,7 +81,7 @@ FORMATS: dict[str, AdvisorFormat] = {}
 
 
 def register_format(fmt: AdvisorFormat) -> AdvisorFormat:
-    """Add ``fmt`` to :data:`FORMATS` (a name may be registered once)."""
+    """Add ``fmt`` to `FORMATS` (a name may be registered once)."""
     if fmt.name in FORMATS:
         raise ValueError(f"an advisor format named {fmt.name!r} is already registered")
     FORMATS[fmt.name] = fmt
@@ -233,7 +233,7 @@ def load_advisor(
     """Load one advisor of a registered format.
 
     Args:
-        format: a key of :data:`FORMATS`.
+        format: a key of `FORMATS`.
         path: its file (``None`` for a path-less format such as ``random``).
         observation_space: the target env's observation space.
         action_space: the target env's action space.
@@ -244,7 +244,7 @@ def load_advisor(
         AdvisorSpecError: unknown format or option, a missing path, a bad option value.
         advice_gym.AdvisorFileError: a file that is missing, damaged or does not fit the env.
 
-    Example:
+    Examples:
         >>> import gymnasium as gym
         >>> env = gym.make("Pendulum-v1")
         >>> advisor = load_advisor("random", None, observation_space=env.observation_space,
@@ -313,7 +313,7 @@ def load_library(
     Raises:
         AdvisorSpecError: a bad spec, or two advisors that would share a name.
 
-    Example:
+    Examples:
         >>> import gymnasium as gym
         >>> env = gym.make("Pendulum-v1")
         >>> library = load_library([{"format": "random"}, {"format": "random"}],
@@ -387,7 +387,7 @@ def parse_advisor_argument(text: str) -> dict[str, Any]:
     A format that takes no file is given alone (``random``, ``random,name=noise``). Values are
     read as YAML scalars (``true``, ``1.5``, ``[-1, 1]``).
 
-    Example:
+    Examples:
         >>> parse_advisor_argument("policy.onnx:onnx,squashed=true,name=cheetah")
         {'path': 'policy.onnx', 'format': 'onnx', 'name': 'cheetah', 'options': {'squashed': True}}
         >>> parse_advisor_argument("random")

@@ -40,7 +40,7 @@ class OnnxAdvisor:
         name: the advisor's name (default: the file's stem).
         squashed: the graph outputs actions in ``[-1, 1]`` (SB3's TD3/SAC export).
         source_action_space: the action bounds of the task the graph was trained on (see
-            :mod:`advice_gym.advisors.library` for what advice means); default: the env's.
+            `advice_gym.advisors.library` for what advice means); default: the env's.
         observation_transform: applied to the observation batch first.
         threads: ONNX Runtime intra-op threads (1 keeps it off the env's cores).
 

@@ -4,7 +4,7 @@
 ``data`` file, so opening an untrusted model runs code from it. This loader instead reads
 ``data`` as JSON, reads ``policy.pth`` with ``torch.load(weights_only=True)``, and rebuilds the
 deterministic actor from the known parameter names as a numpy
-:class:`~advice_gym.MLPAdvisor`:
+`MLPAdvisor`:
 
 ============  ==========================================  =========================
 algorithm     parameters                                  deterministic action
@@ -16,7 +16,7 @@ PPO, A2C      ``mlp_extractor.policy_net.*`` + ``action_net``   the mean, clippe
 
 Squashed actions are declared as ``Box(-1, 1)`` and mapped onto the bounds saved in the zip
 (the source task's), which is SB3's ``unscale_action``: the advice is ``model.predict``, then
-clipped to the target's bounds (see :mod:`advice_gym.advisors.library`).
+clipped to the target's bounds (see `advice_gym.advisors.library`).
 ``VecNormalize`` statistics are read from their pickle by a restricted unpickler that builds
 numpy arrays and inert records only.
 """
@@ -75,7 +75,7 @@ def load_sb3_advisor(
         allow_pickle: permit full unpickling of ``policy.pth`` (only for files you trust).
 
     Returns:
-        An :class:`~advice_gym.MLPAdvisor`; within a :class:`~advice_gym.GuidedEnv` its advice
+        An `MLPAdvisor`; within a `GuidedEnv` its advice
         equals ``model.predict(obs, deterministic=True)``.
 
     Raises:

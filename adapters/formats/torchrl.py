@@ -42,7 +42,7 @@ def load_torchrl_advisor(
     high: ArrayLike | None = None,
     name: str | None = None,
 ) -> MLPAdvisor:
-    """Load a TorchRL MLP actor as an :class:`~advice_gym.MLPAdvisor`.
+    """Load a TorchRL MLP actor as an `MLPAdvisor`.
 
     Args:
         source: a file written by ``torch.save(actor.state_dict(), path)`` (read with
@@ -52,8 +52,9 @@ def load_torchrl_advisor(
         kind: ``"mlp"`` or ``"tanh_normal"`` (see the module docstring).
         activation: the MLP's hidden activation (TorchRL's ``MLP`` default is ``Tanh``).
         output_activation: ``kind="mlp"`` only: the activation after the last layer.
-        low, high: ``kind="tanh_normal"``: the distribution's bounds, the source task's
-            action bounds (default: the env's).
+        low: ``kind="tanh_normal"``: the distribution's lower bounds, the source task's
+            (default: the env's).
+        high: its upper bounds, likewise.
         name: the advisor's name.
     """
     torch = require("torch", "torchrl", "Loading TorchRL advisors")

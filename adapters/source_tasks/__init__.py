@@ -1,6 +1,6 @@
 """Source tasks: reward- and transition-modified versions of the target tasks.
 
-Importing this package registers every task of :data:`SOURCE_TASKS` with Gymnasium, under
+Importing this package registers every task of `SOURCE_TASKS` with Gymnasium, under
 the ``advice_gym`` namespace (``gym.register_envs(adapters.source_tasks)`` makes the import
 explicit for linters)::
 

@@ -80,7 +80,7 @@ def make_dm_control_source(
         flatten: flatten the ``Dict`` observation (alphabetical key order).
         seed: the task's random seed (``reset(seed=...)`` re-seeds it too).
 
-    Example:
+    Examples:
         >>> env = make_dm_control_source("walker", "run", gravity=0.5)
         >>> env.observation_space.shape, env.action_space.shape
         ((24,), (6,))

@@ -31,8 +31,8 @@ def measure_advisor(
 ) -> dict[str, float]:
     """Run the advisor alone, deterministically, and summarise its episodes.
 
-    Its actions mean what they do in a :class:`~advice_gym.GuidedEnv` (the same
-    :class:`~advice_gym.advisors.library.AdvisorLibrary` mapping).
+    Its actions mean what they do in a `GuidedEnv` (the same
+    `AdvisorLibrary` mapping).
 
     Args:
         advisor: the policy.
@@ -46,7 +46,7 @@ def measure_advisor(
         task has ``x_position`` in its info, ``x_distance`` (final minus initial position) and
         ``x_velocity`` (distance over simulated time, when the env has ``dt``).
 
-    Example:
+    Examples:
         >>> import gymnasium as gym, numpy as np
         >>> from advice_gym import CallableAdvisor
         >>> idle = CallableAdvisor(lambda obs: np.zeros((len(obs), 3)), name="idle")

@@ -3,7 +3,7 @@
 Two kinds of edit:
 
 * **runtime edits** of the compiled ``MjModel`` (gravity, body masses, friction, actuator gear,
-  joint damping), applied by the :class:`ModelEdits` wrapper right after construction and again
+  joint damping), applied by the `ModelEdits` wrapper right after construction and again
   after unpickling or deep-copying (MuJoCo envs rebuild themselves from their constructor
   arguments, which would otherwise drop the edits). Mass edits are followed by
   ``mujoco.mj_setConst`` so that derived quantities are recomputed;
@@ -11,8 +11,8 @@ Two kinds of edit:
   through ``mujoco.MjSpec``; the edited XML is written once to a cache folder and passed as
   ``xml_file``.
 
-:func:`make_modified_env` combines both with the reward modifiers of
-:mod:`adapters.source_tasks.rewards`; it is the entry point of every registered source task.
+`make_modified_env` combines both with the reward modifiers of
+`adapters.source_tasks.rewards`; it is the entry point of every registered source task.
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ def _body_id(model: mujoco.MjModel, name: str) -> int:
 
 
 class ModelEdits(gym.Wrapper[Any, Any, Any, Any]):
-    """Apply :class:`RuntimeEdits` to a MuJoCo env's model, and again after unpickling.
+    """Apply `RuntimeEdits` to a MuJoCo env's model, and again after unpickling.
 
     Args:
         env: a Gymnasium MuJoCo env (``env.unwrapped.model``/``data``).
@@ -158,7 +158,7 @@ class ModelEdits(gym.Wrapper[Any, Any, Any, Any]):
 def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
     """Write the robot's XML with body parts scaled to the user's cache; return its path.
 
-    The file lives in :func:`advice_gym.files.user_cache_dir` (``models/``), named by a hash of
+    The file lives in `advice_gym.files.user_cache_dir` (``models/``), named by a hash of
     its content, and is rewritten whenever what is there differs from what this call makes.
 
     Hopper and Walker2d scale the capsule radius only, as in Henderson et al. 2017;
@@ -167,7 +167,7 @@ def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
 
     Args:
         robot: ``"Hopper"``, ``"Walker2d"`` or ``"HalfCheetah"``.
-        body_scale: factor per body part (the keys of :data:`BODY_PARTS` for the robot).
+        body_scale: factor per body part (the keys of `BODY_PARTS` for the robot).
     """
     if robot not in BODY_PARTS:
         raise ValueError(f"no geometry edits for {robot!r}; supported: {sorted(BODY_PARTS)}")
@@ -237,18 +237,22 @@ def make_modified_env(
     """Build a Gymnasium MuJoCo env with transition and reward modifications.
 
     The observation and action spaces are the base env's. Use it directly, or through the
-    registered source tasks (:func:`adapters.source_tasks.register_source_tasks`).
+    registered source tasks (`adapters.source_tasks.register_source_tasks`).
 
     Args:
         base_id: the target task, e.g. ``"Hopper-v5"``.
-        gravity, body_mass, friction, gear, damping: see :class:`RuntimeEdits`.
+        gravity: see `RuntimeEdits`.
+        body_mass: see `RuntimeEdits`.
+        friction: see `RuntimeEdits`.
+        gear: see `RuntimeEdits`.
+        damping: see `RuntimeEdits`.
         body_scale: factor per body part, recompiled through ``MjSpec`` (see
-            :func:`scaled_model_xml`).
+            `scaled_model_xml`).
         reward: a reward modifier, e.g. ``{"kind": "target_velocity", "target": 1.0}``;
-            see :func:`adapters.source_tasks.rewards.make_reward_wrapper`.
+            see `adapters.source_tasks.rewards.make_reward_wrapper`.
         **env_kwargs: passed to the base env (e.g. ``forward_reward_weight=-1``).
 
-    Example:
+    Examples:
         >>> env = make_modified_env("Hopper-v5", gravity=0.5)
         >>> float(env.unwrapped.model.opt.gravity[2])
         -4.905

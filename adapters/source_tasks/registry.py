@@ -152,9 +152,9 @@ def register_source_tasks() -> list[str]:
 
 def make_task(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     """Make any task advice-gym trains on: a Gymnasium id, a ``dm_control/...`` id (its ``Dict``
-    observations flattened), or a source task of :data:`SOURCE_TASKS` (``advice_gym/...``).
+    observations flattened), or a source task of `SOURCE_TASKS` (``advice_gym/...``).
 
-    Example:
+    Examples:
         >>> make_task("advice_gym/HopperBigFoot-v0").action_space.shape
         (3,)
     """

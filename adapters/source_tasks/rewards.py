@@ -22,7 +22,7 @@ class RewardModifier(gym.Wrapper[Any, Any, Any, Any]):
     """Base class: replace the reward, keep the original in ``info["original_reward"]``."""
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Step, and replace the reward by :meth:`modified_reward`."""
+        """Step, and replace the reward by `modified_reward`."""
         obs, reward, terminated, truncated, info = self.env.step(action)
         info["original_reward"] = float(reward)
         return obs, self.modified_reward(float(reward), info), terminated, truncated, info

@@ -1,4 +1,4 @@
-"""Advisors: the :class:`Advisor` protocol and the built-in implementations."""
+"""Advisors: the `Advisor` protocol and the built-in implementations."""
 
 from advice_gym.advisors.base import (
     Advisor,

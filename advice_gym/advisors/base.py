@@ -1,4 +1,4 @@
-"""The :class:`Advisor` protocol and the small helpers that turn other objects into advisors."""
+"""The `Advisor` protocol and the small helpers that turn other objects into advisors."""
 
 from __future__ import annotations
 
@@ -31,17 +31,17 @@ class Advisor(Protocol):
 
     Two optional attributes are read when present:
 
-    * ``action_space`` (:class:`gymnasium.spaces.Box`): the box the advisor's returned values
+    * ``action_space`` (`gymnasium.spaces.Box`): the box the advisor's returned values
       live in, when they are not actions in physical units (``Box(-1, 1)`` for a tanh
       output). They are mapped linearly onto ``source_action_space``, or onto the
       environment's bounds when the advisor names no source.
-    * ``source_action_space`` (:class:`gymnasium.spaces.Box`): the action bounds of the task
+    * ``source_action_space`` (`gymnasium.spaces.Box`): the action bounds of the task
       the advisor was trained on. Advice means what it meant there; it is clipped to the
       environment's bounds, never stretched onto them.
-    * ``seed(seed: int | None) -> None``: called by :meth:`GuidedEnv.reset` with a seed derived
+    * ``seed(seed: int | None) -> None``: called by `GuidedEnv.reset` with a seed derived
       from ``reset(seed=...)``, so that stochastic advisors are reproducible.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> class Zero:
         ...     name = "zero"
@@ -63,7 +63,7 @@ class Advisor(Protocol):
 
 @runtime_checkable
 class SeedableAdvisor(Advisor, Protocol):
-    """An :class:`Advisor` whose draws can be seeded (e.g. :class:`RandomAdvisor`)."""
+    """An `Advisor` whose draws can be seeded (e.g. `RandomAdvisor`)."""
 
     def seed(self, seed: int | None) -> None:
         """Re-seed the advisor's random number generator."""
@@ -101,7 +101,7 @@ def advisor_source_space(advisor: Advisor) -> spaces.Box | None:
 def observation_batch_size(observations: Any) -> int:
     """The leading dimension of an observation batch (an array, or a dict of arrays).
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> observation_batch_size({"pos": np.zeros((4, 2)), "vel": np.zeros((4, 1))})
         4
@@ -122,9 +122,9 @@ class CallableAdvisor:
             (e.g. ``Box(-1, 1)``); they are mapped onto ``source_action_space`` (or the env's).
         source_action_space: the action bounds of the task ``fn`` was made for.
         observation_transform: applied to the observation batch before ``fn`` (e.g.
-            :class:`~advice_gym.advisors.transforms.Normalize`).
+            `Normalize`).
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> advisor = CallableAdvisor(lambda obs: -obs[:, :2], name="push-back")
         >>> advisor(np.ones((1, 4)))
@@ -176,7 +176,7 @@ class TorchModuleAdvisor:
     """An advisor made from a ``torch.nn.Module`` mapping observations to actions.
 
     The module runs in ``eval`` mode under ``torch.no_grad()`` on ``device``. This is the
-    flexible path; for plain MLPs the numpy :class:`~advice_gym.advisors.mlp.MLPAdvisor`
+    flexible path; for plain MLPs the numpy `MLPAdvisor`
     is several times faster per step (see ``benchmarks/guided_env_overhead.py``).
 
     Args:
@@ -242,18 +242,18 @@ class TorchModuleAdvisor:
 
 
 def as_advisor(obj: Any, name: str | None = None, **kwargs: Any) -> Advisor:
-    """Turn ``obj`` into an :class:`Advisor`.
+    """Turn ``obj`` into an `Advisor`.
 
     Accepts an object that already satisfies the protocol (returned unchanged unless a
     ``name`` or keyword arguments are given), a ``torch.nn.Module`` (wrapped in
-    :class:`TorchModuleAdvisor`) or a plain callable (wrapped in :class:`CallableAdvisor`).
+    `TorchModuleAdvisor`) or a plain callable (wrapped in `CallableAdvisor`).
 
     Args:
         obj: the policy.
         name: the name to give it; required for callables and modules without one.
         **kwargs: forwarded to the wrapper (``action_space``, ``observation_transform``, ...).
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> advisor = as_advisor(lambda obs: np.zeros((len(obs), 1)), name="idle")
         >>> advisor.name

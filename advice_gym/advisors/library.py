@@ -1,6 +1,6 @@
 """The advisor library: every advisor of a GuidedEnv evaluated on a batch of observations.
 
-:class:`AdvisorLibrary` owns what :class:`~advice_gym.GuidedEnv` (and a vector env's batched
+`AdvisorLibrary` owns what `GuidedEnv` (and a vector env's batched
 path) need to turn observations into advice: it checks the advisors, groups MLPs of one shape
 into stacked products, maps each advisor's actions into the environment's units, clips them to
 the bounds, and decides what happens when an advisor fails. One call:
@@ -52,12 +52,12 @@ class AdvisorLibrary:
     Args:
         advisors: the advisors, in the order of the advice rows; names must be unique.
         action_space: the environment's ``Box`` action space.
-        on_error: ``"raise"`` raises an :class:`~advice_gym.errors.AdvisorError` for an advisor
+        on_error: ``"raise"`` raises an `AdvisorError` for an advisor
             that raises or returns a wrong shape, NaN or inf; ``"mask"`` marks its advice
             invalid instead (the row holds the middle of the action space), warns once per
-            advisor, and counts the failure in :attr:`failure_counts`.
+            advisor, and counts the failure in `failure_counts`.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> from gymnasium import spaces
         >>> from advice_gym import CallableAdvisor
@@ -211,7 +211,7 @@ class AdvisorLibrary:
     def _fail(
         self, k: int, observations: Any, problem: str, value: Any, cause: BaseException | None
     ) -> None:
-        """Raise an :class:`AdvisorError` for advisor ``k``, or count and warn (mask policy)."""
+        """Raise an `AdvisorError` for advisor ``k``, or count and warn (mask policy)."""
         name = self.names[k]
         shape = (
             {key: np.shape(v) for key, v in observations.items()}

@@ -3,7 +3,7 @@
 A 256x256 MLP evaluated with torch for a single observation costs more than a MuJoCo step
 (module-call overhead dominates). The same network in numpy float32 costs a few
 microseconds, and several networks of the same shape, stacked along a leading axis, cost
-little more than one: :class:`MLPStack` does that for :class:`~advice_gym.GuidedEnv`.
+little more than one: `MLPStack` does that for `GuidedEnv`.
 """
 
 from __future__ import annotations
@@ -54,21 +54,21 @@ ACTIVATIONS: dict[str, Activation] = {
     "sigmoid": _sigmoid,
     "identity": _identity,
 }
-"""Activation functions an :class:`MLPAdvisor` may use, by name: ``f(x, out) -> out``."""
+"""Activation functions an `MLPAdvisor` may use, by name: ``f(x, out) -> out``."""
 
 
 class MLPAdvisor:
     """A deterministic MLP policy evaluated in numpy float32.
 
     ``action = out_act(W_n · act(... act(W_1 · t(obs) + b_1) ...) + b_n)``, where ``t`` is the
-    optional observation transform (e.g. :class:`~advice_gym.advisors.transforms.Normalize`).
+    optional observation transform (e.g. `Normalize`).
 
     Args:
         weights: one matrix per layer, each of shape ``(in_features, out_features)``
             (note: the transpose of ``torch.nn.Linear.weight``).
         biases: one vector per layer, of shape ``(out_features,)``.
         name: the advisor's name.
-        activation: hidden activation, a key of :data:`ACTIVATIONS`.
+        activation: hidden activation, a key of `ACTIVATIONS`.
         output_activation: activation of the last layer (``"tanh"`` for TD3/DDPG actors).
         observation_transform: applied to the observation batch first.
         action_space: the box the network's outputs live in when they are not physical
@@ -77,7 +77,7 @@ class MLPAdvisor:
             (default: taken to be the environment's).
         metadata: free-form facts about the network (where it was trained, its return...).
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> advisor = MLPAdvisor([np.eye(2), -np.eye(2)], [np.zeros(2), np.zeros(2)],
         ...                      name="negate", output_activation="identity")
@@ -180,19 +180,19 @@ class MLPAdvisor:
 
 
 class MLPStack:
-    """Several :class:`MLPAdvisor` of one signature evaluated as a single batched product.
+    """Several `MLPAdvisor` of one signature evaluated as a single batched product.
 
     The weights are stacked to ``(K, in + 1, out)`` per layer, the bias folded in as a last
     input row, so that an observation batch ``(B, in)`` gives ``(K, B, out)`` in one
     ``matmul`` per layer and no separate bias additions. When no member transforms its
     observations, the first layers are laid side by side and applied in one product.
-    Members whose transforms are all :class:`~advice_gym.advisors.transforms.Normalize`
+    Members whose transforms are all `Normalize`
     (or ``None``) are normalised together; any other transform is applied per member.
 
     Args:
-        members: advisors with identical :attr:`MLPAdvisor.signature`.
+        members: advisors with identical `MLPAdvisor.signature`.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> a = MLPAdvisor([np.eye(2)], [np.zeros(2)], name="a", output_activation="identity")
         >>> b = MLPAdvisor([2 * np.eye(2)], [np.ones(2)], name="b", output_activation="identity")

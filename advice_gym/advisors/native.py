@@ -72,7 +72,7 @@ def write_safetensors(
 
 
 def read_safetensors(path: str | Path) -> tuple[dict[str, NDArray[Any]], dict[str, str]]:
-    """Read a safetensors file: ``(tensors, metadata)``. Raises :class:`AdvisorFileError`."""
+    """Read a safetensors file: ``(tensors, metadata)``. Raises `AdvisorFileError`."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -133,7 +133,7 @@ def box_to_json(box: spaces.Box) -> dict[str, Any]:
 
 
 def box_from_json(data: Mapping[str, Any]) -> spaces.Box:
-    """Inverse of :func:`box_to_json`."""
+    """Inverse of `box_to_json`."""
     shape = tuple(int(d) for d in data["shape"])
     dtype = np.dtype(data.get("dtype", "float32"))
     low = np.array([float(v) for v in data["low"]], dtype=dtype).reshape(shape)
@@ -153,12 +153,12 @@ def save_actor(
     measured_return: float | None = None,
     extra: Mapping[str, Any] | None = None,
 ) -> Path:
-    """Write an :class:`~advice_gym.MLPAdvisor` in the native format (atomically).
+    """Write an `MLPAdvisor` in the native format (atomically).
 
     Args:
         path: the ``.safetensors`` file to write.
         advisor: the actor. Its ``action_space`` (if any) is stored as the bounds of the
-            network's outputs; a :class:`~advice_gym.Normalize` transform is stored too.
+            network's outputs; a `Normalize` transform is stored too.
         observation_space: the observation space it acts on.
         action_space: the action space of the task it was trained on.
         source_task: the task it was trained on (e.g. a Gymnasium id).
@@ -219,7 +219,7 @@ def load_actor(
     observation_space: spaces.Box | None = None,
     action_space: spaces.Box | None = None,
 ) -> MLPAdvisor:
-    """Load a native actor file as an :class:`~advice_gym.MLPAdvisor`.
+    """Load a native actor file as an `MLPAdvisor`.
 
     Args:
         path: the ``.safetensors`` file.
@@ -230,7 +230,7 @@ def load_actor(
     Raises:
         AdvisorFileError: for a file that is not a native actor, is damaged, or does not fit.
 
-    Example:
+    Examples:
         >>> import tempfile, numpy as np
         >>> from gymnasium import spaces
         >>> from advice_gym import MLPAdvisor

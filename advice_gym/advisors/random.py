@@ -17,14 +17,14 @@ class RandomAdvisor:
     """An advisor that proposes actions drawn uniformly from a bounded ``Box``.
 
     The LEA paper adds one to every advisor library (sec. 3.6) so that following advice never
-    shuts exploration off. :class:`~advice_gym.GuidedEnv` seeds it from ``reset(seed=...)``.
+    shuts exploration off. `GuidedEnv` seeds it from ``reset(seed=...)``.
 
     Args:
         action_space: a ``Box`` with finite bounds.
         name: the advisor's name.
         seed: initial seed of its generator.
 
-    Example:
+    Examples:
         >>> from gymnasium import spaces
         >>> import numpy as np
         >>> advisor = RandomAdvisor(spaces.Box(-1.0, 1.0, (2,)), seed=0)

@@ -2,7 +2,7 @@
 
 An advisor trained elsewhere often saw its observations differently from the target env:
 normalised with running statistics, or flattened from a dm_control ``Dict`` in another key
-order. These small callables reproduce what it saw; :func:`action_rescaling` maps its
+order. These small callables reproduce what it saw; `action_rescaling` maps its
 action bounds onto the environment's.
 """
 
@@ -30,7 +30,7 @@ class Normalize:
         clip: bound on the normalised values; ``None`` for no clipping.
         epsilon: added to the variance.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> norm = Normalize(mean=[1.0, 2.0], var=[4.0, 1.0], clip=5.0, epsilon=0.0)
         >>> norm(np.array([[3.0, 2.0]]))
@@ -81,7 +81,7 @@ class FlattenDict:
     Args:
         keys: the keys, in the order the advisor expects.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> flat = FlattenDict(["velocity", "position"])
         >>> flat({"position": np.zeros((1, 2)), "velocity": np.ones((1, 1))})
@@ -117,7 +117,7 @@ class FlattenDict:
 class Compose:
     """Apply several observation transforms in order.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> t = Compose([FlattenDict(["a"]), Normalize(mean=[1.0], var=[1.0], epsilon=0.0)])
         >>> t({"a": np.array([[3.0]])})
@@ -154,7 +154,7 @@ def action_rescaling(
         ValueError: if the shapes differ, or bounds differ and are not finite, or a source
             dimension has ``high <= low``.
 
-    Example:
+    Examples:
         >>> from gymnasium import spaces
         >>> import numpy as np
         >>> scale, offset = action_rescaling(spaces.Box(-1, 1, (2,)), spaces.Box(0, 4, (2,)))

@@ -4,9 +4,9 @@
 Both are DDPG/TD3 on a composed policy ``pi(s) = f(s, advice(s))``: the critic learns
 ``Q(s, a)`` of the executed action, the actor's gradient flows through ``f`` into the learned
 parts, and the advisors stay frozen. Training reads the advice at ``s`` and ``s'`` stored with
-each transition (``info["advice"]`` of the :class:`~advice_gym.GuidedEnv`); acting and
+each transition (``info["advice"]`` of the `GuidedEnv`); acting and
 evaluation evaluate the advisors with the same
-:class:`~advice_gym.advisors.library.AdvisorLibrary` mapping as the wrapper, so the policy is
+`AdvisorLibrary` mapping as the wrapper, so the policy is
 the same function everywhere. The student cannot be saved as a standalone advisor: it needs
 its advisors.
 
@@ -55,10 +55,10 @@ def composed_act(
 
 
 class ComposedPolicy(TD3):
-    """TD3/DDPG on a policy that composes the advice; subclasses define :meth:`policy`.
+    """TD3/DDPG on a policy that composes the advice; subclasses define `policy`.
 
     Args:
-        obs_size, action_space, config, device: as :class:`~advice_gym.algorithms.td3.TD3`.
+        obs_size, action_space, config, device: as `TD3`.
         advisors: the frozen advisor library (without a random advisor).
     """
 

@@ -2,7 +2,7 @@
 
 Both act with the guiding policy of eq. 5: the best of the advice on offer and the student's
 own action, scored by the critic; when an advisor's action wins, the agent commits to that
-advisor for ``C`` steps through :meth:`advice_gym.GuidedEnv.commit`.
+advisor for ``C`` steps through `advice_gym.GuidedEnv.commit`.
 
 * **LEA-V** (critic-based) changes the Bellman target (eq. 6): the value at ``s'`` is the best
   of ``Q'(s', a)`` over the advice at ``s'`` and ``mu'(s')``. The advice at ``s'`` is the
@@ -121,7 +121,8 @@ class LEAP(TD3):
     Args:
         beta_a: the imitation weight.
         selection_critic: ``"online"`` or ``"target"``: the critic that picks ``a*``.
-        *args, **kwargs: as :class:`~advice_gym.algorithms.td3.TD3`.
+        *args: as `TD3`.
+        **kwargs: as `TD3`.
     """
 
     def __init__(

@@ -1,10 +1,10 @@
 """The table of training methods: each declared once, with everything the trainer needs.
 
-A :class:`Method` names its learner class, how many advisors it takes, whether it runs on a
-:class:`~advice_gym.GuidedEnv`, what its transitions store besides ``(s, a, r, s', done)``,
+A `Method` names its learner class, how many advisors it takes, whether it runs on a
+`GuidedEnv`, what its transitions store besides ``(s, a, r, s', done)``,
 its acting rule, and the learner's options drawn from the configuration. The configuration's
-``advice.method`` choices and the command line's ``--method`` derive from :data:`METHODS`, so
-adding a method is one :func:`register_method` call.
+``advice.method`` choices and the command line's ``--method`` derive from `METHODS`, so
+adding a method is one `register_method` call.
 
     >>> sorted(METHODS)
     ['a2t', 'finetune', 'lea-p', 'lea-v', 'none', 'rpl']
@@ -83,9 +83,9 @@ class Method:
     Attributes:
         name: what ``advice.method`` calls it.
         description: one line for help texts.
-        learner: the learner class (a :class:`~advice_gym.algorithms.td3.TD3`).
+        learner: the learner class (a `TD3`).
         act: the acting rule.
-        guided: train on a :class:`~advice_gym.GuidedEnv` holding the advisors.
+        guided: train on a `GuidedEnv` holding the advisors.
         random_advisor: whether the GuidedEnv may add its random advisor
             (``advice.random_advisor``); methods built on a fixed library say no.
         min_advisors, max_advisors: how many advisors it takes (``None``: no limit).
@@ -131,7 +131,7 @@ METHODS: dict[str, Method] = {}
 
 
 def register_method(method: Method) -> Method:
-    """Add ``method`` to :data:`METHODS` (a name may be registered once)."""
+    """Add ``method`` to `METHODS` (a name may be registered once)."""
     if method.name in METHODS:
         raise ValueError(f"a method named {method.name!r} is already registered")
     unknown = set(method.stores) - {"advice", "next_advice"}

@@ -3,8 +3,8 @@
 Read top to bottom: the networks and their targets, acting with Gaussian noise, and one
 update: critic regression on ``r + gamma (1 - terminated) V'(s')``, then (every
 ``policy_delay`` updates) the actor ascending ``Q(s, mu(s))`` and Polyak averaging of the
-targets. :mod:`advice_gym.algorithms.lea` overrides two hooks of the update:
-:meth:`TD3.next_state_value` (LEA-V) and :meth:`TD3.actor_loss` (LEA-P).
+targets. `advice_gym.algorithms.lea` overrides two hooks of the update:
+`TD3.next_state_value` (LEA-V) and `TD3.actor_loss` (LEA-P).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ class TrainingDivergedError(RuntimeError):
 
 
 class TD3:
-    """The learner: TD3's update, configured by :class:`AgentConfig` (``algorithm`` picks the
+    """The learner: TD3's update, configured by `AgentConfig` (``algorithm`` picks the
     DDPG or TD3 preset of critics, policy delay and target smoothing).
 
     Args:
@@ -213,7 +213,7 @@ class TD3:
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore :meth:`state_dict`."""
+        """Restore `state_dict`."""
         for name in (
             "actor",
             "critic",

@@ -1,7 +1,7 @@
-"""The training loop, shared by every method of :data:`~advice_gym.algorithms.methods.METHODS`.
+"""The training loop, shared by every method of `METHODS`.
 
-The loop consumes :class:`~advice_gym.GuidedEnv` exactly as any other agent would: it reads
-``info["advice"]``, commits to an advisor through :meth:`GuidedEnv.commit`, and stores the
+The loop consumes `GuidedEnv` exactly as any other agent would: it reads
+``info["advice"]``, commits to an advisor through `GuidedEnv.commit`, and stores the
 executed action ``info["executed_action"]``.
 
 Reproducibility and resuming: every episode starts with ``reset(seed=...)`` derived from the
@@ -95,8 +95,8 @@ class Trainer:
 
     Args:
         config: the run's configuration.
-        advisors: the advisor library (loaded advisors; see :func:`adapters.formats.load_library`).
-        env_factory: builds the training and evaluation envs (default: :func:`make_env`).
+        advisors: the advisor library (loaded advisors; see `adapters.formats.load_library`).
+        env_factory: builds the training and evaluation envs (default: `make_env`).
     """
 
     def __init__(

@@ -29,7 +29,7 @@ def zoo_files(select: str = "td3-Hopper*") -> list[Path]:
     over the file stems, e.g. ``"td3-Walker2d*"`` or ``"ddpg-Hopper-strong"``), or whose name
     contains it when it has no ``*``.
 
-    Example:
+    Examples:
         >>> [p.stem for p in zoo_files("td3-Walker2dBig*")]
         ['td3-Walker2dBigFoot']
     """
@@ -40,7 +40,7 @@ def zoo_files(select: str = "td3-Hopper*") -> list[Path]:
 
 
 def load_zoo(select: str = "td3-Hopper*") -> list[MLPAdvisor]:
-    """Load the shipped advisors that :func:`zoo_files` selects, named after their files.
+    """Load the shipped advisors that `zoo_files` selects, named after their files.
 
     Raises:
         FileNotFoundError: if none matches.
@@ -55,7 +55,7 @@ def load_zoo(select: str = "td3-Hopper*") -> list[MLPAdvisor]:
 def read_manifest(folder: Path = ZOO_DIR) -> list[dict[str, Any]]:
     """The manifest's entries (an empty list when there is no manifest yet).
 
-    Example:
+    Examples:
         >>> entries = read_manifest()
         >>> all({"file", "source_task", "target", "sha256", "command"} <= set(e) for e in entries)
         True

@@ -139,7 +139,7 @@ class ReplayBuffer:
         return {"arrays": arrays, "position": self.position, "size": self.size}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`state_dict` saved."""
+        """Restore what `state_dict` saved."""
         for name, array in state["arrays"].items():
             target = getattr(self, name)
             if target is None or target.shape[1:] != array.shape[1:]:

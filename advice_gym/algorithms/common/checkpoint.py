@@ -25,7 +25,7 @@ def to_tensors(value: Any) -> Any:
 
 
 def to_numpy(value: Any) -> Any:
-    """Inverse of :func:`to_tensors` for the buffer arrays."""
+    """Inverse of `to_tensors` for the buffer arrays."""
     if isinstance(value, torch.Tensor):
         return value.numpy()
     if isinstance(value, dict):
@@ -34,13 +34,13 @@ def to_numpy(value: Any) -> Any:
 
 
 def save_checkpoint(path: Path, state: dict[str, Any]) -> None:
-    """Write ``state`` to ``path`` atomically (see :func:`advice_gym.files.atomic_write`)."""
+    """Write ``state`` to ``path`` atomically (see `advice_gym.files.atomic_write`)."""
     tensors = to_tensors(state)
     atomic_write(path, lambda handle: torch.save(tensors, handle))
 
 
 def load_checkpoint(path: Path) -> dict[str, Any]:
-    """Read a checkpoint written by :func:`save_checkpoint` (weights only, no code runs)."""
+    """Read a checkpoint written by `save_checkpoint` (weights only, no code runs)."""
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:

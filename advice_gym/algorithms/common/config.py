@@ -90,7 +90,7 @@ class AdvisorSpec(_Strict):
     """An advisor of the library: a file of a registered format, or a path-less one.
 
     The format and its options are checked when the library is loaded
-    (:func:`adapters.formats.load_library`, which lists the formats and their options).
+    (`adapters.formats.load_library`, which lists the formats and their options).
     """
 
     format: str = "native"
@@ -250,17 +250,17 @@ def _explain(error: ValidationError, source: str) -> str:
 def load_config(
     path: str | Path | None = None, overrides: dict[str, Any] | None = None
 ) -> TrainConfig:
-    """Build a :class:`TrainConfig` from a YAML file and/or dotted overrides.
+    """Build a `TrainConfig` from a YAML file and/or dotted overrides.
 
     Args:
-        path: a YAML file (keys as in :class:`TrainConfig`), or ``None`` for the defaults.
+        path: a YAML file (keys as in `TrainConfig`), or ``None`` for the defaults.
         overrides: ``{"agent.batch_size": 64, "total_steps": 5000}``; applied after the file.
 
     Raises:
         ConfigError: an unreadable file, bad YAML, unknown keys, wrong types or impossible
             values, each named by its dotted key.
 
-    Example:
+    Examples:
         >>> load_config(overrides={"advice.commitment": 3}).advice.commitment
         3
         >>> load_config(overrides={"advice.commitment": 0})
