@@ -1,0 +1,354 @@
+"""Learning parity: advice-gym's DDPG and TD3 against Stable-Baselines3's, same hyperparameters.
+
+Both libraries train with the hyperparameters of ``HYPERPARAMETERS`` (SB3's TD3 defaults, and
+DDPG as TD3 with one critic, no policy delay and no target smoothing, as SB3 defines it), on
+each task and seed. Policies are saved at fixed steps during training (ours as the trainer's
+student snapshots, SB3's with ``model.save``) and every one is evaluated afterwards by the
+same function: :func:`adapters.source_tasks.measure.measure_advisor`, deterministic, on the
+same evaluation seeds. Runs are resumable: a run whose ``metrics.csv`` exists is skipped.
+
+    python benchmarks/learning_parity.py --steps 100000 --seeds 0 1 2 3 4 --jobs 2
+    python benchmarks/learning_parity.py --report-only --out runs/parity \\
+        --into docs/results/learning-parity
+
+The report gives, per task and algorithm, each library's final return (the mean of the last
+``--last`` saved policies' evaluations, per seed) as an interquartile mean with a
+stratified-bootstrap 95% confidence interval, and the probability that ours is better
+(rliable), with learning curves.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import multiprocessing
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+HYPERPARAMETERS: dict[str, Any] = {
+    "hidden_sizes": (256, 256),
+    "learning_rate": 3e-4,
+    "batch_size": 256,
+    "buffer_size": 1_000_000,
+    "tau": 0.005,
+    "gamma": 0.99,
+    "learning_starts": 1000,  # uniform random actions first, in both libraries
+    "exploration_noise": 0.1,  # Gaussian std, in units of half the action range
+    "target_policy_noise": 0.2,  # TD3 only
+    "target_noise_clip": 0.5,
+    "policy_delay": 2,  # TD3 only; DDPG: 1
+}
+LIBRARIES = ("ours", "sb3")
+ALGORITHMS = ("ddpg", "td3")
+EVAL_SEED = 100_000
+"""Evaluation episodes are reset with seeds ``EVAL_SEED, EVAL_SEED + 1, ...``."""
+
+
+@dataclass(frozen=True)
+class ParityRun:
+    env_id: str
+    algorithm: str
+    library: str
+    seed: int
+    steps: int
+    snapshot_every: int
+    eval_episodes: int
+    root: Path
+
+    @property
+    def folder(self) -> Path:
+        return self.root / self.env_id / self.algorithm / self.library / f"seed{self.seed}"
+
+    @property
+    def snapshots(self) -> list[int]:
+        return list(range(self.snapshot_every, self.steps + 1, self.snapshot_every))
+
+
+def train_ours(run: ParityRun) -> dict[int, Path]:
+    """Train advice-gym's learner; its policy file at each snapshot step."""
+    from advice_gym.algorithms import Trainer, load_config
+
+    hp = HYPERPARAMETERS
+    td3 = run.algorithm == "td3"
+    config = load_config(
+        overrides={
+            "env_id": run.env_id,
+            "seed": run.seed,
+            "total_steps": run.steps,
+            "eval_every": run.steps,  # the comparison evaluates the snapshots instead
+            "eval_episodes": 1,
+            "snapshot_steps": run.snapshots,
+            "out_dir": str(run.folder / "train"),
+            "progress": False,
+            "tensorboard": False,
+            "advice.method": "none",
+            "agent.algorithm": run.algorithm,
+            "agent.hidden_sizes": list(hp["hidden_sizes"]),
+            "agent.actor_lr": hp["learning_rate"],
+            "agent.critic_lr": hp["learning_rate"],
+            "agent.batch_size": hp["batch_size"],
+            "agent.buffer_size": hp["buffer_size"],
+            "agent.tau": hp["tau"],
+            "agent.gamma": hp["gamma"],
+            "agent.warmup_steps": hp["learning_starts"],
+            "agent.exploration_noise": hp["exploration_noise"],
+            "agent.target_policy_noise": hp["target_policy_noise"] if td3 else 0.0,
+            "agent.target_noise_clip": hp["target_noise_clip"],
+            "agent.policy_delay": hp["policy_delay"] if td3 else 1,
+            "agent.n_critics": 2 if td3 else 1,
+        }
+    )
+    Trainer(config, []).run()
+    return {s: run.folder / "train" / f"student_step{s}.safetensors" for s in run.snapshots}
+
+
+def train_sb3(run: ParityRun) -> dict[int, Path]:
+    """Train Stable-Baselines3's learner; its model zip at each snapshot step."""
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.noise import NormalActionNoise
+
+    hp = HYPERPARAMETERS
+    env = gym.make(run.env_id)
+    act_size = int(np.prod(env.action_space.shape))
+    files = {s: run.folder / "train" / f"model_step{s}.zip" for s in run.snapshots}
+
+    class Snapshots(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps in files:
+                self.model.save(files[self.num_timesteps])
+            return True
+
+    td3 = run.algorithm == "td3"
+    model = sb3.TD3(
+        "MlpPolicy",
+        env,
+        learning_rate=hp["learning_rate"],
+        buffer_size=hp["buffer_size"],
+        learning_starts=hp["learning_starts"],
+        batch_size=hp["batch_size"],
+        tau=hp["tau"],
+        gamma=hp["gamma"],
+        train_freq=1,
+        gradient_steps=1,
+        action_noise=NormalActionNoise(
+            np.zeros(act_size), hp["exploration_noise"] * np.ones(act_size)
+        ),
+        policy_delay=hp["policy_delay"] if td3 else 1,
+        target_policy_noise=hp["target_policy_noise"] if td3 else 0.0,
+        target_noise_clip=hp["target_noise_clip"],
+        policy_kwargs={"net_arch": list(hp["hidden_sizes"]), "n_critics": 2 if td3 else 1},
+        seed=run.seed,
+        device="cpu",
+    )
+    (run.folder / "train").mkdir(parents=True, exist_ok=True)
+    model.learn(run.steps, callback=Snapshots())
+    return files
+
+
+def evaluate(run: ParityRun, files: dict[int, Path]) -> list[dict[str, float]]:
+    """The same evaluation for both libraries: each saved policy alone, deterministic."""
+    import gymnasium as gym
+
+    from adapters.formats import load_advisor
+    from adapters.source_tasks.measure import measure_advisor
+
+    env = gym.make(run.env_id)
+    rows = []
+    for step, path in sorted(files.items()):
+        advisor = load_advisor(
+            "native" if run.library == "ours" else "sb3",
+            path,
+            observation_space=env.observation_space,
+            action_space=env.action_space,
+        )
+        measured = measure_advisor(
+            advisor, lambda: gym.make(run.env_id), episodes=run.eval_episodes, seed=EVAL_SEED
+        )
+        rows.append({"step": step, "eval_return": measured["return"]})
+    return rows
+
+
+def run_one(run: ParityRun) -> str:
+    """Train and evaluate one run unless it is done; ``"done"`` or ``"skipped"``."""
+    import torch
+
+    metrics = run.folder / "metrics.csv"
+    if metrics.exists():
+        return "skipped"
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # SB3's and MuJoCo's notices; the numbers are the point
+        files = (train_ours if run.library == "ours" else train_sb3)(run)
+    train_seconds = time.perf_counter() - start
+    rows = evaluate(run, files)
+    partial = metrics.with_suffix(".partial")
+    with partial.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["step", "eval_return"])
+        writer.writeheader()
+        writer.writerows(rows)
+    (run.folder / "run.json").write_text(
+        json.dumps({"train_seconds": round(train_seconds, 1), "hyperparameters": HYPERPARAMETERS})
+        + "\n"
+    )
+    partial.replace(metrics)
+    return "done"
+
+
+def _read(folder: Path) -> tuple[np.ndarray, np.ndarray]:
+    rows = list(csv.DictReader((folder / "metrics.csv").open()))
+    return (
+        np.array([float(r["step"]) for r in rows]),
+        np.array([float(r["eval_return"]) for r in rows]),
+    )
+
+
+def report(root: Path, into: Path, last: int, command: str) -> Path:
+    """Write ``report.md`` and ``curves.png`` into ``into`` from the runs under ``root``."""
+    from rliable import library as rly
+    from rliable import metrics as rmetrics
+
+    from adapters.experiments.report import ema
+
+    into.mkdir(parents=True, exist_ok=True)
+    found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
+    seconds: dict[tuple[str, str, str], list[float]] = {}
+    for metrics in sorted(root.glob("*/*/*/seed*/metrics.csv")):
+        env_id, algorithm, library = metrics.parts[-5:-2]
+        found.setdefault((env_id, algorithm, library), []).append(_read(metrics.parent))
+        info = json.loads((metrics.parent / "run.json").read_text())
+        seconds.setdefault((env_id, algorithm, library), []).append(info["train_seconds"])
+    if not found:
+        raise SystemExit(f"{root}: no finished run")
+
+    def iqm(x: np.ndarray) -> np.ndarray:
+        return np.array([rmetrics.aggregate_iqm(x)])
+
+    lines = [
+        "# Learning parity: advice-gym against Stable-Baselines3",
+        "",
+        f"Command: `{command}`",
+        "",
+        "Final return per seed: the mean of the evaluations of the last "
+        f"{last} saved policies (each deterministic, on the same evaluation seeds). IQM over "
+        "seeds with a stratified-bootstrap 95% CI; P(ours > SB3) with its CI (rliable).",
+        "",
+        "| task | algorithm | library | seeds | final, mean ± std | IQM [95% CI] | "
+        "P(ours > SB3) | train minutes per run |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    tasks = sorted({(e, a) for e, a, _ in found})
+    for env_id, algorithm in tasks:
+        finals = {
+            lib: np.array([r[-last:].mean() for _, r in found[(env_id, algorithm, lib)]])
+            for lib in LIBRARIES
+            if (env_id, algorithm, lib) in found
+        }
+        estimates, intervals = rly.get_interval_estimates(
+            {lib: f[:, None] for lib, f in finals.items()}, iqm, reps=2000
+        )
+        better = "-"
+        if len(finals) == 2:
+            p, ci = rly.get_interval_estimates(
+                {"p": (finals["ours"][:, None], finals["sb3"][:, None])},
+                rmetrics.probability_of_improvement,
+                reps=2000,
+            )
+            better = f"{float(p['p']):.2f} [{ci['p'][0, 0]:.2f}, {ci['p'][1, 0]:.2f}]"
+        for lib, f in finals.items():
+            low, high = intervals[lib][:, 0]
+            minutes = np.mean(seconds[(env_id, algorithm, lib)]) / 60
+            lines.append(
+                f"| {env_id} | {algorithm} | {lib} | {len(f)} | {f.mean():.0f} ± {f.std():.0f} | "
+                f"{float(estimates[lib][0]):.0f} [{low:.0f}, {high:.0f}] | "
+                f"{better if lib == 'ours' else ''} | {minutes:.1f} |"
+            )
+    lines += ["", "![learning curves](curves.png)", ""]
+    _plot(found, tasks, into / "curves.png", ema)
+    path = into / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def _plot(found: dict[Any, Any], tasks: list[tuple[str, str]], path: Path, ema: Any) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(tasks), figsize=(4.5 * len(tasks), 3.4), squeeze=False)
+    for ax, (env_id, algorithm) in zip(axes[0], tasks, strict=True):
+        for lib in LIBRARIES:
+            runs = found.get((env_id, algorithm, lib))
+            if not runs:
+                continue
+            n = min(len(r) for _, r in runs)
+            curves = np.stack([r[:n] for _, r in runs])
+            steps = runs[0][0][:n]
+            mean, std = curves.mean(axis=0), curves.std(axis=0)
+            ax.plot(steps, mean, label=f"{lib} ({len(runs)} seeds)")
+            ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
+        ax.set_title(f"{env_id} {algorithm}", fontsize=9)
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("return (deterministic)")
+        ax.legend(fontsize=7)
+    fig.suptitle("mean ± std over seeds, no smoothing", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--envs", nargs="+", default=["Hopper-v5", "Walker2d-v5"])
+    parser.add_argument("--algorithms", nargs="+", default=list(ALGORITHMS), choices=ALGORITHMS)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
+    parser.add_argument("--steps", type=int, default=100_000)
+    parser.add_argument("--snapshot-every", type=int, default=10_000)
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--last", type=int, default=3, help="saved policies in the final return")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("runs/parity"))
+    parser.add_argument("--into", type=Path, help="where the report goes (default: --out)")
+    parser.add_argument("--report-only", action="store_true")
+    args = parser.parse_args()
+    runs = [
+        ParityRun(
+            env_id,
+            algorithm,
+            library,
+            seed,
+            args.steps,
+            args.snapshot_every,
+            args.eval_episodes,
+            args.out,
+        )
+        for seed in args.seeds
+        for env_id in args.envs
+        for algorithm in args.algorithms
+        for library in LIBRARIES
+    ]
+    if not args.report_only:
+        start = time.perf_counter()
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=args.jobs, mp_context=context) as pool:
+            for run, status in zip(runs, pool.map(run_one, runs), strict=True):
+                print(f"{status}: {run.folder}", flush=True)
+        print(f"wall time {(time.perf_counter() - start) / 60:.1f} min")
+    command = "python benchmarks/learning_parity.py " + " ".join(
+        [f"--steps {args.steps}", "--seeds " + " ".join(map(str, args.seeds))]
+    )
+    print(f"report: {report(args.out, args.into or args.out, args.last, command)}")
+
+
+if __name__ == "__main__":
+    main()

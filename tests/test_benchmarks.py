@@ -1,0 +1,33 @@
+"""The learning-parity benchmark runs end to end on a small task and reports both libraries."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("rliable")
+
+SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "learning_parity.py"
+
+
+def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path):
+    command = [sys.executable, str(SCRIPT), "--envs", "Pendulum-v1", "--algorithms", "td3"]
+    command += ["--steps", "1200", "--snapshot-every", "600", "--eval-episodes", "2"]
+    command += ["--seeds", "0", "--jobs", "2", "--last", "1", "--out", str(tmp_path)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    for library in ("ours", "sb3"):
+        rows = (tmp_path / f"Pendulum-v1/td3/{library}/seed0/metrics.csv").read_text()
+        assert rows.splitlines()[0] == "step,eval_return"
+        assert [line.split(",")[0] for line in rows.splitlines()[1:]] == ["600", "1200"]
+    report = (tmp_path / "report.md").read_text()
+    assert (
+        "| Pendulum-v1 | td3 | ours | 1 |" in report and "| Pendulum-v1 | td3 | sb3 | 1 |" in report
+    )
+    assert (tmp_path / "curves.png").read_bytes()[:4] == b"\x89PNG"
+    again = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert again.stdout.count("skipped:") == 2  # resumable: finished runs are not redone
