@@ -2,6 +2,9 @@ site_name: advice-gym
 site_description: Reinforcement learning from unreliable advice
 theme:
   name: material
+  features:
+    - navigation.sections
+    - content.code.copy
 nav:
   - Home: index.md
   - Tutorials:
@@ -40,6 +43,9 @@ plugins:
             merge_init_into_class: true
 markdown_extensions:
   - admonition
+  - pymdownx.highlight
+  - pymdownx.inlinehilite
+  - pymdownx.superfences
   - tables
   - toc:
       permalink: true
