@@ -10,7 +10,7 @@ from advice_gym import RandomAdvisor
 
 
 def test_draws_are_uniform_within_bounds():
-    space = spaces.Box(np.array([-1.0, 0.0]), np.array([1.0, 10.0]))
+    space = spaces.Box(np.array([-1.0, 0.0]), np.array([1.0, 10.0]), dtype=np.float64)
     draws = RandomAdvisor(space, seed=0)(np.zeros((20000, 4)))
     assert draws.shape == (20000, 2) and draws.dtype == np.float32
     assert np.all(draws >= space.low) and np.all(draws <= space.high)

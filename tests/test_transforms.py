@@ -52,10 +52,12 @@ def test_compose_applies_in_order():
 def test_action_rescaling_maps_bounds_and_detects_identity():
     source, target = (
         spaces.Box(-1.0, 1.0, (2,)),
-        spaces.Box(np.array([0.0, -4]), np.array([2.0, 4])),
+        spaces.Box(np.array([0.0, -4]), np.array([2.0, 4]), dtype=np.float64),
     )
     scale, offset = action_rescaling(source, target)
     np.testing.assert_allclose(np.array([[-1, -1], [1, 1]]) * scale + offset, [[0, -4], [2, 4]])
     assert action_rescaling(source, spaces.Box(-1.0, 1.0, (2,))) is None
     with pytest.raises(ValueError, match="high <= low"):
-        action_rescaling(spaces.Box(np.array([1.0, 0]), np.array([1.0, 1])), target)
+        action_rescaling(
+            spaces.Box(np.array([1.0, 0]), np.array([1.0, 1]), dtype=np.float64), target
+        )

@@ -39,7 +39,13 @@ def user_errors() -> tuple[type[BaseException], ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``advice-gym``."""
+    """The argument parser of ``advice-gym``.
+
+    Examples:
+        >>> args = build_parser().parse_args(["train", "--method", "lea-p", "--steps", "5000"])
+        >>> args.method, args.steps
+        ('lea-p', 5000)
+    """
     parser = argparse.ArgumentParser(
         prog="advice-gym", description="Reinforcement learning from unreliable advice."
     )

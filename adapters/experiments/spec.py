@@ -37,6 +37,18 @@ class SweepSpec(BaseModel):
         threshold: the return whose first crossing is the time to threshold (optional).
         exclude: glob patterns over ``method/library/variant``; the conditions they match are
             left out of the grid (``"rpl/two-advisors/*"``, ``"none/*/beta=1*"``).
+
+    Examples:
+        >>> from pathlib import Path
+        >>> spec = SweepSpec(
+        ...     name="demo",
+        ...     methods=("lea-v", "none"),
+        ...     libraries={"two-random": ({"format": "random"}, {"format": "random"})},
+        ...     seeds=(0, 1),
+        ... )
+        >>> [run.id for run in spec.runs(Path("runs/demo"))]  # doctest: +NORMALIZE_WHITESPACE
+        ['lea-v/two-random/default/seed0', 'lea-v/two-random/default/seed1',
+         'none/no-advice/default/seed0', 'none/no-advice/default/seed1']
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)

@@ -340,7 +340,16 @@ def library_for_config(
     config: Any, extra_specs: Sequence[Any] = (), *, zoo: str | None = None
 ) -> list[Advisor]:
     """The advisors of a training run: ``config.advice.advisors``, then ``extra_specs``, then
-    the shipped advisors for ``zoo`` (e.g. ``"Hopper"``); spaces from ``config.env_id``."""
+    the shipped advisors for ``zoo`` (e.g. ``"td3-Hopper*"``); spaces from ``config.env_id``.
+
+    Examples:
+        >>> from advice_gym.algorithms import load_config
+        >>> config = load_config(
+        ...     overrides={"env_id": "Hopper-v5", "advice.advisors": [{"format": "random"}]}
+        ... )
+        >>> [a.name for a in library_for_config(config, zoo="td3-HopperBigFoot")]
+        ['random-1', 'td3-HopperBigFoot']
+    """
     from adapters.source_tasks import make_task
 
     probe = make_task(config.env_id, **config.env_kwargs)

@@ -79,6 +79,18 @@ class RuntimeEdits:
         friction: factor on the sliding friction of every geom.
         gear: factor on every actuator's gear (its strength).
         damping: factor on every joint's damping.
+
+    Examples:
+        >>> import gymnasium as gym
+        >>> env = gym.make("Hopper-v5")
+        >>> model = env.unwrapped.model
+        >>> RuntimeEdits(gravity=0.5).apply(model, env.unwrapped.data)
+        >>> float(model.opt.gravity[2])
+        -4.905
+        >>> RuntimeEdits(gear=-1.0)
+        Traceback (most recent call last):
+        ...
+        ValueError: RuntimeEdits: gear must be a finite factor >= 0, got -1.0
     """
 
     gravity: float = 1.0
@@ -168,6 +180,12 @@ def scaled_model_xml(robot: str, body_scale: Mapping[str, float]) -> Path:
     Args:
         robot: ``"Hopper"``, ``"Walker2d"`` or ``"HalfCheetah"``.
         body_scale: factor per body part (the keys of `BODY_PARTS` for the robot).
+
+    Examples:
+        >>> import mujoco
+        >>> path = scaled_model_xml("Hopper", {"foot": 1.25})
+        >>> mujoco.MjModel.from_xml_path(str(path)).nbody  # a model MuJoCo compiles
+        5
     """
     if robot not in BODY_PARTS:
         raise ValueError(f"no geometry edits for {robot!r}; supported: {sorted(BODY_PARTS)}")

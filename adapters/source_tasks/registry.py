@@ -136,7 +136,13 @@ SOURCE_TASKS: tuple[SourceTask, ...] = tuple(_mujoco_tasks() + _dm_control_tasks
 
 
 def register_source_tasks() -> list[str]:
-    """Register every source task with Gymnasium (idempotent); return their ids."""
+    """Register every source task with Gymnasium (idempotent); return their ids.
+
+    Examples:
+        >>> ids = register_source_tasks()
+        >>> "advice_gym/HopperBigFoot-v0" in ids and register_source_tasks() == ids
+        True
+    """
     ids = []
     for task in SOURCE_TASKS:
         if task.id not in gym.registry:

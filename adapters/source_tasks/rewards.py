@@ -84,6 +84,15 @@ def make_reward_wrapper(env: gym.Env[Any, Any], spec: Mapping[str, Any]) -> gym.
         env: the env.
         spec: ``{"kind": "target_velocity", "target": 1.5}`` or ``{"kind": "jump"}``, with
             the wrapper's keyword arguments.
+
+    Examples:
+        >>> import gymnasium as gym
+        >>> spec = {"kind": "target_velocity", "target": 1.0}
+        >>> env = make_reward_wrapper(gym.make("Hopper-v5"), spec)
+        >>> _ = env.reset(seed=0)
+        >>> _, reward, _, _, info = env.step(env.action_space.sample())
+        >>> "original_reward" in info and reward != info["original_reward"]
+        True
     """
     options = dict(spec)
     kind = options.pop("kind", None)

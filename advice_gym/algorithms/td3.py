@@ -49,6 +49,17 @@ class TD3:
         action_space: the env's ``Box`` action space.
         config: hyperparameters.
         device: torch device.
+
+    Examples:
+        >>> import gymnasium as gym
+        >>> import numpy as np
+        >>> env = gym.make("Pendulum-v1")
+        >>> agent = TD3(3, env.action_space, AgentConfig(algorithm="td3", hidden_sizes=(16,)))
+        >>> len(agent.critic.q), agent.config.policy_delay  # TD3's two critics and its delay
+        (2, 2)
+        >>> action = agent.act(np.zeros(3, dtype=np.float32), rng=np.random.default_rng(0))
+        >>> bool(np.all(np.abs(action) <= 2.0))  # clipped to Pendulum's torque bounds
+        True
     """
 
     def __init__(

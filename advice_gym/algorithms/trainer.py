@@ -37,7 +37,12 @@ __all__ = ["Trainer", "TrainResult", "make_env", "evaluate"]
 
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
-    """``gym.make`` with dm_control registered and ``Dict`` observations flattened."""
+    """``gym.make`` with dm_control registered and ``Dict`` observations flattened.
+
+    Examples:
+        >>> make_env("dm_control/cartpole-swingup-v0").observation_space.shape  # a flattened Dict
+        (5,)
+    """
     if env_id.startswith("dm_control/"):
         with warnings.catch_warnings():
             # dm_control probes GLFW first; on a headless machine GLFW warns that DISPLAY is
@@ -59,7 +64,17 @@ def _seed(*parts: int) -> int:
 
 
 def evaluate(agent: TD3, env: gym.Env[Any, Any], episodes: int, seed: int) -> list[float]:
-    """Returns of the student alone: deterministic ``mu(s)``, no advisors, no noise."""
+    """Returns of the student alone: deterministic ``mu(s)``, no advisors, no noise.
+
+    Examples:
+        >>> import gymnasium as gym
+        >>> from advice_gym.algorithms import TD3, AgentConfig
+        >>> env = gym.make("Pendulum-v1")
+        >>> agent = TD3(3, env.action_space, AgentConfig(hidden_sizes=(16,)))
+        >>> returns = evaluate(agent, env, episodes=2, seed=0)
+        >>> len(returns), all(r < 0 for r in returns)  # Pendulum's returns are negative
+        (2, True)
+    """
     returns = []
     for episode in range(episodes):
         obs, _ = env.reset(seed=_seed(seed, episode))

@@ -44,6 +44,13 @@ def load_zoo(select: str = "td3-Hopper*") -> list[MLPAdvisor]:
 
     Raises:
         FileNotFoundError: if none matches.
+
+    Examples:
+        >>> import numpy as np
+        >>> [advisor.name for advisor in load_zoo("ddpg-Hopper*")]
+        ['ddpg-Hopper-medium', 'ddpg-Hopper-strong', 'ddpg-Hopper-weak']
+        >>> load_zoo("td3-HopperBigFoot")[0](np.zeros((2, 11))).shape
+        (2, 3)
     """
     files = zoo_files(select)
     if not files:
@@ -68,5 +75,10 @@ def read_manifest(folder: Path = ZOO_DIR) -> list[dict[str, Any]]:
 
 
 def recipe_files() -> dict[str, Path]:
-    """The recipes that make the zoo's advisors, by name."""
+    """The recipes that make the zoo's advisors, by name.
+
+    Examples:
+        >>> recipe_files()["td3-HopperBigFoot"].name
+        'td3-HopperBigFoot.yaml'
+    """
     return {p.stem: p for p in sorted((ZOO_DIR / "recipes").glob("*.yaml"))}

@@ -49,7 +49,14 @@ one of these presets, and any of its keys given explicitly overrides the preset.
 
 
 class AgentConfig(_Strict):
-    """The off-policy learner: TD3's update, configured as DDPG or TD3 by ``algorithm``."""
+    """The off-policy learner: TD3's update, configured as DDPG or TD3 by ``algorithm``.
+
+    Examples:
+        >>> AgentConfig(algorithm="td3").n_critics, AgentConfig().n_critics  # the presets
+        (2, 1)
+        >>> AgentConfig(algorithm="td3", n_critics=1).n_critics  # an explicit key wins
+        1
+    """
 
     algorithm: Literal["ddpg", "td3"] = "ddpg"
     hidden_sizes: tuple[int, ...] = Field((256, 256), min_length=1)
@@ -172,7 +179,13 @@ def _merged(preset: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
 
 
 class TrainConfig(_Strict):
-    """A training run."""
+    """A training run.
+
+    Examples:
+        >>> config = TrainConfig(preset="authors")
+        >>> config.agent.optimizer, config.agent.train_freq, config.agent.gradient_steps
+        ('rmsprop', 10000, 1000)
+    """
 
     preset: Literal["modern", "authors"] = Field(
         "modern", description="the training regime the other keys start from"
