@@ -1,0 +1,105 @@
+"""Our TD3/DDPG update against Stable-Baselines3's: the same weights and batches give the same
+networks after several updates, so any difference in learning comes from elsewhere."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+sb3 = pytest.importorskip("stable_baselines3")
+
+from stable_baselines3.common.logger import configure  # noqa: E402
+from stable_baselines3.common.type_aliases import ReplayBufferSamples  # noqa: E402
+
+from advice_gym.algorithms import TD3, AgentConfig  # noqa: E402
+from advice_gym.algorithms.common.buffer import Batch  # noqa: E402
+
+HIDDEN = (32, 32)
+
+
+def _linears(module):
+    return [m for m in module.modules() if isinstance(m, torch.nn.Linear)]
+
+
+def _copy(source, target):
+    with torch.no_grad():
+        for a, b in zip(_linears(source), _linears(target), strict=True):
+            b.weight.copy_(a.weight)
+            b.bias.copy_(a.bias)
+
+
+def _batches(n, size, rng):
+    out = []
+    for _ in range(n):
+        out.append(
+            Batch(
+                obs=rng.normal(size=(size, 11)).astype(np.float32),
+                actions=rng.uniform(-1, 1, (size, 3)).astype(np.float32),
+                rewards=rng.normal(size=size).astype(np.float32),
+                next_obs=rng.normal(size=(size, 11)).astype(np.float32),
+                terminated=(rng.random(size) < 0.1).astype(np.float32),
+                advice=None,
+                advice_valid=None,
+                next_advice=None,
+                next_advice_valid=None,
+            )
+        )
+    return out
+
+
+@pytest.mark.parametrize("algorithm", ["ddpg", "td3"])
+def test_one_update_equals_stable_baselines3(algorithm):
+    """Hopper's actions are in [-1, 1], where SB3's scaled actions are the env's own."""
+    td3 = algorithm == "td3"
+    env = gym.make("Hopper-v5")
+    model = sb3.TD3(
+        "MlpPolicy",
+        env,
+        learning_rate=3e-4,
+        batch_size=64,
+        tau=0.005,
+        gamma=0.99,
+        policy_delay=2 if td3 else 1,
+        target_policy_noise=0.2 if td3 else 0.0,
+        target_noise_clip=0.5,
+        policy_kwargs={"net_arch": list(HIDDEN), "n_critics": 2 if td3 else 1},
+        seed=0,
+        device="cpu",
+    )
+    ours = TD3(11, env.action_space, AgentConfig(algorithm=algorithm, hidden_sizes=HIDDEN))
+    _copy(model.actor.mu, ours.actor.net)
+    _copy(model.actor_target.mu, ours.actor_target.net)
+    _copy(model.critic, ours.critic)
+    _copy(model.critic_target, ours.critic_target)
+
+    batches = _batches(6, 64, np.random.default_rng(0))
+    samples = iter(
+        ReplayBufferSamples(
+            observations=torch.as_tensor(b.obs),
+            actions=torch.as_tensor(b.actions),
+            next_observations=torch.as_tensor(b.next_obs),
+            dones=torch.as_tensor(b.terminated)[:, None],
+            rewards=torch.as_tensor(b.rewards)[:, None],
+        )
+        for b in batches
+    )
+    model.replay_buffer.sample = lambda *args, **kwargs: next(samples)
+    model.set_logger(configure(None, [""]))
+    torch.manual_seed(1)
+    model.train(gradient_steps=len(batches), batch_size=64)
+    torch.manual_seed(1)  # the same target-smoothing draws, in the same order
+    for batch in batches:
+        ours.update(batch)
+
+    for theirs, mine in (
+        (model.actor.mu, ours.actor.net),
+        (model.actor_target.mu, ours.actor_target.net),
+        (model.critic, ours.critic),
+        (model.critic_target, ours.critic_target),
+    ):
+        for a, b in zip(_linears(theirs), _linears(mine), strict=True):
+            torch.testing.assert_close(b.weight, a.weight, rtol=0, atol=1e-6)
+            torch.testing.assert_close(b.bias, a.bias, rtol=0, atol=1e-6)
+    assert model._n_updates == ours.updates == len(batches)
