@@ -103,3 +103,36 @@ def test_one_update_equals_stable_baselines3(algorithm):
             torch.testing.assert_close(b.weight, a.weight, rtol=0, atol=1e-6)
             torch.testing.assert_close(b.bias, a.bias, rtol=0, atol=1e-6)
     assert model._n_updates == ours.updates == len(batches)
+
+
+def test_time_limits_bootstrap_and_terminations_do_not_as_in_stable_baselines3(tmp_path):
+    """SB3 stores ``done * (1 - timeout)``: a truncated step bootstraps, a terminal one does
+    not, and the stored next observation is the episode's last, not the reset's."""
+    from advice_gym.algorithms import Trainer, load_config
+
+    config = load_config(
+        overrides={
+            "env_id": "Hopper-v5",
+            "env_kwargs": {"max_episode_steps": 30},
+            "advice.method": "none",
+            "total_steps": 400,
+            "eval_every": 400,
+            "eval_episodes": 1,
+            "agent.warmup_steps": 400,  # random actions: Hopper falls, or hits the limit
+            "agent.hidden_sizes": [16],
+            "out_dir": str(tmp_path),
+            "progress": False,
+            "tensorboard": False,
+        }
+    )
+    trainer = Trainer(config, [])
+    trainer.run()
+    buffer = trainer.buffer
+    ends = np.flatnonzero(np.any(buffer.next_obs[:399] != buffer.obs[1:400], axis=1))
+    assert len(ends) > 3  # episode ends: the next stored step starts from a reset
+    terminal = buffer.terminated[ends] == 1.0
+    assert terminal.any() and not terminal.all()  # both kinds of episode end occurred
+    lengths = np.diff(np.concatenate([[-1], ends]))
+    assert np.all(lengths[~terminal] == 30)  # the truncations: at the time limit
+    assert np.all(lengths[terminal] < 30)
+    assert buffer.terminated[:400].sum() == terminal.sum()  # nothing else is terminal
