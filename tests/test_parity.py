@@ -136,3 +136,18 @@ def test_time_limits_bootstrap_and_terminations_do_not_as_in_stable_baselines3(t
     assert np.all(lengths[~terminal] == 30)  # the truncations: at the time limit
     assert np.all(lengths[terminal] < 30)
     assert buffer.terminated[:400].sum() == terminal.sum()  # nothing else is terminal
+
+
+def test_acting_without_module_calls_gives_the_same_numbers():
+    """The acting path skips torch's module machinery; its numbers must not change."""
+    from advice_gym.algorithms.common.networks import Actor, Critic
+
+    torch.manual_seed(0)
+    env = gym.make("Hopper-v5")
+    actor, critic = Actor(11, env.action_space, (64, 64)), Critic(11, 3, (64, 64), n=2)
+    for rows in (1, 7):
+        obs, act = torch.randn(rows, 11), torch.rand(rows, 3) * 2 - 1
+        with torch.no_grad():
+            assert torch.equal(actor.act(obs), actor(obs))
+            assert torch.equal(critic.values(obs, act), critic(obs, act))
+    assert actor.act(obs).grad_fn is None

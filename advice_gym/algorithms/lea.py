@@ -16,13 +16,14 @@ advisor for ``C`` steps through `advice_gym.GuidedEnv.commit`.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
 
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig
+from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
@@ -91,9 +92,8 @@ def lea_act(
     """
     if guided is not None and rng.random() < advice.reuse_prob:
         which = advice.selection_critic
-        with torch.no_grad():
-            actor = agent.actor if which == "online" else agent.actor_target
-            student = actor(agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        actor = cast(Actor, agent.actor if which == "online" else agent.actor_target)
+        student = actor.act(agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
         best = select_advice(agent, obs, info["advice"], info["advice_valid"], student, which)
         if best < guided.num_advisors:
             guided.commit(best)

@@ -10,7 +10,7 @@ targets. `advice_gym.algorithms.lea` overrides two hooks of the update:
 from __future__ import annotations
 
 import copy
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -104,7 +104,8 @@ class TD3:
     @torch.no_grad()
     def act(self, obs: NDArray[Any], rng: np.random.Generator | None = None) -> NDArray[np.float32]:
         """``mu(s)``, plus Gaussian exploration noise when ``rng`` is given, clipped."""
-        action = self.actor(self.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        actor = cast(Actor, self.actor)  # a composed policy overrides this method
+        action = actor.act(self.tensor(obs).reshape(1, -1))[0].cpu().numpy()
         if rng is not None and self.config.exploration_noise > 0:
             noise = rng.normal(0.0, self.config.exploration_noise, self.act_size)
             action = action + noise.astype(np.float32) * (self.high - self.low) / 2
@@ -126,7 +127,7 @@ class TD3:
         critic = self.critic if which == "online" else self.critic_target
         batch, m, _ = candidates.shape
         repeated = obs[:, None, :].expand(batch, m, obs.shape[-1]).reshape(batch * m, -1)
-        values = critic(repeated, candidates.reshape(batch * m, -1))
+        values = cast(Critic, critic).values(repeated, candidates.reshape(batch * m, -1))
         chosen = values.min(dim=0).values if twin_min else values[0]
         return chosen.reshape(batch, m)
 

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 import torch
 from gymnasium import spaces
 from torch import nn
+from torch.nn import functional
 
 from advice_gym.advisors.mlp import MLPAdvisor
 
-__all__ = ["Actor", "Critic", "mlp"]
+__all__ = ["Actor", "Critic", "mlp", "sequential_call"]
 
 
 def mlp(sizes: Sequence[int], output: nn.Module | None = None) -> nn.Sequential:
@@ -25,6 +27,24 @@ def mlp(sizes: Sequence[int], output: nn.Module | None = None) -> nn.Sequential:
     if output is not None:
         layers.append(output)
     return nn.Sequential(*layers)
+
+
+def sequential_call(net: nn.Sequential, x: torch.Tensor) -> torch.Tensor:
+    """``net(x)`` for an `mlp`, calling the same kernels without the module machinery.
+
+    Bit-identical to ``net(x)``, and several times cheaper for the one-row batches of acting,
+    where the per-module call overhead dominates. Use it without gradients.
+    """
+    for module in net:
+        if isinstance(module, nn.Linear):
+            x = functional.linear(x, module.weight, module.bias)
+        elif isinstance(module, nn.ReLU):
+            x = torch.relu_(x) if module.inplace else torch.relu(x)
+        elif isinstance(module, nn.Tanh):
+            x = torch.tanh(x)
+        else:
+            x = module(x)
+    return x
 
 
 class Actor(nn.Module):
@@ -42,6 +62,12 @@ class Actor(nn.Module):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """The action for a batch of observations, within the action bounds."""
         return self.net(obs) * self.action_scale + self.action_bias
+
+    def act(self, obs: torch.Tensor) -> torch.Tensor:
+        """`forward` without gradients and module calls: the same numbers, for acting."""
+        scale, bias = cast(torch.Tensor, self.action_scale), cast(torch.Tensor, self.action_bias)
+        with torch.no_grad():
+            return sequential_call(self.net, obs) * scale + bias
 
     def load_advisor(self, advisor: MLPAdvisor) -> None:
         """Copy the weights of an advisor of the same architecture (fine-tuning).
@@ -95,3 +121,11 @@ class Critic(nn.Module):
         """``(n, B)`` values of the batch."""
         x = torch.cat([obs, action], dim=-1)
         return torch.stack([q(x).squeeze(-1) for q in self.q])
+
+    def values(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """`forward` without gradients and module calls: the same numbers, for acting."""
+        with torch.no_grad():
+            x = torch.cat([obs, action], dim=-1)
+            return torch.stack(
+                [sequential_call(cast(nn.Sequential, q), x).squeeze(-1) for q in self.q]
+            )
