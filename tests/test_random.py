@@ -33,3 +33,18 @@ def test_rejects_unbounded_or_non_box_spaces():
         RandomAdvisor(spaces.Box(-np.inf, np.inf, (2,)))
     with pytest.raises(TypeError, match="Box"):
         RandomAdvisor(spaces.Discrete(3))  # type: ignore[arg-type]
+
+
+def test_block_draws_are_the_numbers_of_one_draw_per_call():
+    space = spaces.Box(np.array([-2.0, 0.0], np.float32), np.array([2.0, 1.0], np.float32))
+    advisor = RandomAdvisor(space, seed=3)
+    low, width = space.low, space.high - space.low
+
+    def expected(rng, rows):
+        return low + rng.random((rows, 2), dtype=np.float32) * width
+
+    rng = np.random.default_rng(3)
+    for rows in [1] * (RandomAdvisor.BLOCK - 2) + [5, 3 * RandomAdvisor.BLOCK, 1]:  # boundaries
+        np.testing.assert_array_equal(advisor(np.zeros((rows, 4))), expected(rng, rows))
+    advisor.seed(7)  # a re-seed drops what was drawn ahead
+    np.testing.assert_array_equal(advisor(np.zeros((2, 4))), expected(np.random.default_rng(7), 2))

@@ -33,6 +33,9 @@ class RandomAdvisor:
         ((4, 2), True)
     """
 
+    BLOCK = 1024
+    """Rows drawn at once."""
+
     def __init__(self, action_space: spaces.Box, name: str = "random", seed: int | None = None):
         if not isinstance(action_space, spaces.Box):
             raise TypeError(
@@ -45,6 +48,8 @@ class RandomAdvisor:
         self._low = action_space.low.astype(np.float32)
         self._width = (action_space.high - action_space.low).astype(np.float32)
         self._rng = np.random.default_rng(seed)
+        self._block = np.zeros((0, *self._low.shape), np.float32)
+        self._next = 0
 
     @property
     def name(self) -> str:
@@ -54,12 +59,26 @@ class RandomAdvisor:
     def seed(self, seed: int | None) -> None:
         """Re-seed the generator; ``None`` draws fresh entropy."""
         self._rng = np.random.default_rng(seed)
+        self._block = self._block[:0]
+        self._next = 0
 
     def __call__(self, observations: Any) -> NDArray[np.float32]:
-        """Return one uniform draw per observation in the batch."""
+        """Return one uniform draw per observation in the batch.
+
+        Draws are made ``BLOCK`` rows at a time and handed out in order: the same numbers as
+        one draw per call (the generator is this advisor's own), at a fraction of the cost.
+        """
         batch = observation_batch_size(observations)
-        draws = self._rng.random((batch, *self._low.shape), dtype=np.float32)
-        return self._low + draws * self._width
+        if self._next + batch > len(self._block):
+            rows = max(self.BLOCK, batch)
+            draws = self._rng.random((rows, *self._low.shape), dtype=np.float32)
+            self._block = np.concatenate(
+                [self._block[self._next :], self._low + draws * self._width]
+            )
+            self._next = 0
+        out = self._block[self._next : self._next + batch]
+        self._next += batch
+        return out.copy()
 
     def __repr__(self) -> str:
         return f"RandomAdvisor(name={self._name!r}, shape={self.action_space.shape})"
