@@ -79,3 +79,44 @@ def test_paper_specs_start(path, tmp_path):
         assert config["advice"]["method"] == run.method
         assert len(config["advice"]["advisors"]) == len(run.advisors)
         assert (run.folder / "metrics.csv").read_text().count("\n") >= 2
+
+
+def _fake_sweep(root: Path, spec_path: Path, final_return) -> None:
+    """Metrics for every run of a cpu spec: 15 evaluations rising to ``final_return(run)``."""
+    spec = load_spec(spec_path)
+    folder = root / spec_path.stem
+    folder.mkdir(parents=True)
+    (folder / "spec.json").write_text(spec.model_dump_json())
+    for run in spec.runs(folder):
+        run.folder.mkdir(parents=True)
+        top = final_return(run)
+        rows = ["step,eval_return"]
+        rows += [f"{(i + 1) * 10000},{top * min(1.0, (i + 1) / 5):.3f}" for i in range(15)]
+        (run.folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+
+
+def test_the_claims_are_judged_from_the_sweeps(tmp_path):
+    import importlib.util
+
+    module_spec = importlib.util.spec_from_file_location("claims", EXPERIMENTS / "claims.py")
+    claims = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(claims)
+    claims.REPS = 200
+
+    def fig4(run):  # LEA-V as DDPG whatever the library; LEA-P loses 20 per random advisor
+        k = int(run.library[-1]) if run.library.startswith("random") else 0
+        return 300 + run.seed - (20 * k if run.method == "lea-p" else 0)
+
+    def fig5(run):  # with the weak advisor LEA-V gains, RPL loses
+        gains = {"lea-v": 50, "rpl": -100}
+        return 600 + run.seed + (gains.get(run.method, 0) if run.library == "weak" else 0)
+
+    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", fig4)
+    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig5-advisor-quality.yaml", fig5)
+    rows = claims.claims(tmp_path)
+    verdicts = {(claim, text): verdict for claim, text, _, verdict in rows}
+    assert [v for (c, _), v in verdicts.items() if c == "C1"] == ["held"] * 3
+    assert [v for (c, _), v in verdicts.items() if c == "C2"] == ["held"]
+    assert verdicts[("C3", "weak advisor: IQM LEA-V - IQM DDPG >= 0")] == "held"
+    assert verdicts[("C3", "weak advisor: IQM DDPG - IQM RPL > 0")] == "held"
+    assert [v for (c, _), v in verdicts.items() if c in ("C4", "C5")] == ["not run"] * 2
