@@ -264,12 +264,41 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
     return rows
 
 
+def critic_values(root: Path) -> list[tuple[str, str, float, float]]:
+    """``(sweep, condition, median last q_mean, median final return)`` per condition.
+
+    ``q_mean`` is the critic's mean ``Q_1(s, a)`` over the last update batch: a discounted
+    value of replayed states, so its level depends on the task; compared across the methods of
+    one sweep, a method whose values are far higher for the same returns overestimates more.
+    """
+    import csv
+
+    rows = []
+    for folder in sorted(p for p in root.iterdir() if (p / "spec.json").exists()):
+        sweep = Sweep(folder)
+        for label in sweep.by_label:
+            values = []
+            for metrics in sorted((folder / label).glob("seed*/metrics.csv")):
+                last = [r for r in csv.DictReader(metrics.open()) if r.get("q_mean")]
+                if last:
+                    values.append(float(last[-1]["q_mean"]))
+            if values:
+                final = float(np.median(sweep.final(label)))
+                rows.append((folder.name, label, float(np.median(values)), final))
+    return rows
+
+
 def main() -> None:
     root = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/results")
     print("| claim | comparison | estimate [95% CI] | verdict |")
     print("|---|---|---|---|")
     for row in claims(root):
         print("| " + " | ".join(row) + " |")
+    print()
+    print("| sweep | condition | critic's mean Q at the end | final return |")
+    print("|---|---|---|---|")
+    for sweep, label, q, final in critic_values(root):
+        print(f"| {sweep} | {label} | {q:.1f} | {final:.1f} |")
 
 
 if __name__ == "__main__":
