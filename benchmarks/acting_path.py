@@ -1,0 +1,172 @@
+"""The acting path, and whole runs in the authors' regime against Stable-Baselines3.
+
+In the authors' regime (1,000 updates after every 10,000 environment steps) a run is bound by
+what happens at every step: the physics, the student's action, the advice, LEA's eq. 5
+selection and the replay buffer. Part 1 times those per step on Hopper-v5, side by side in
+round-robin rounds (medians); part 2 times whole runs of 20,000 steps: our DDPG and LEA-V
+with the authors' preset, and SB3's DDPG with ``train_freq=10000, gradient_steps=1000`` (the
+same update schedule), one torch thread each.
+
+Usage: ``python benchmarks/acting_path.py [--steps 5000] [--rounds 5] [--run-steps 20000]``
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
+import platform
+import statistics
+import tempfile
+import time
+import warnings
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from advice_gym import GuidedEnv
+from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config
+from advice_gym.algorithms.lea import lea_act
+from advice_gym.zoo import load_zoo
+
+torch.set_num_threads(1)
+
+
+def per_step(steps: int) -> dict[str, Callable[[], float]]:
+    """Configurations: each returns the seconds of ``steps`` steps."""
+    agent = TD3(11, gym.make("Hopper-v5").action_space, AgentConfig())
+    advice = load_config(overrides={"advice.reuse_prob": 1.0}).advice
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps, 3)).astype(np.float32)
+
+    def bare() -> float:
+        env = gym.make("Hopper-v5")
+        env.reset(seed=0)
+        start = time.perf_counter()
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        return time.perf_counter() - start
+
+    def with_actor() -> float:
+        env = gym.make("Hopper-v5")
+        obs, _ = env.reset(seed=0)
+        start = time.perf_counter()
+        for _ in range(steps):
+            obs, _, terminated, truncated, _ = env.step(agent.act(obs, rng))
+            if terminated or truncated:
+                obs, _ = env.reset()
+        return time.perf_counter() - start
+
+    def lea_every_step() -> float:  # eq. 5 consulted at every step without a commitment
+        env = GuidedEnv(gym.make("Hopper-v5"), load_zoo("td3-Hopper*"), commitment=5)
+        obs, info = env.reset(seed=0)
+        start = time.perf_counter()
+        for _ in range(steps):
+            action = lea_act(agent, obs, info, env, rng, advice)
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                obs, info = env.reset()
+        return time.perf_counter() - start
+
+    return {
+        "bare Hopper-v5 step": bare,
+        "+ the student's action (256x256 actor)": with_actor,
+        "+ 3 advisors, eq. 5 at every free step (LEA)": lea_every_step,
+    }
+
+
+def whole_runs(steps: int) -> dict[str, Callable[[], float]]:
+    def ours(method: str) -> Callable[[], float]:
+        def run() -> float:
+            with tempfile.TemporaryDirectory() as out:
+                config = load_config(
+                    overrides={
+                        "env_id": "Hopper-v5",
+                        "preset": "authors",
+                        "advice.method": method,
+                        "total_steps": steps,
+                        "eval_every": 10 * steps,
+                        "eval_episodes": 1,
+                        "out_dir": out,
+                        "progress": False,
+                        "tensorboard": False,
+                        "checkpoint_every": 10 * steps,
+                    }
+                )
+                advisors = load_zoo("td3-Hopper*") if method != "none" else []
+                start = time.perf_counter()
+                Trainer(config, advisors).run()
+                return time.perf_counter() - start
+
+        return run
+
+    def sb3_ddpg() -> float:
+        import stable_baselines3 as sb3
+        from stable_baselines3.common.noise import NormalActionNoise
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            model = sb3.TD3(
+                "MlpPolicy",
+                gym.make("Hopper-v5"),
+                learning_rate=1e-3,
+                learning_starts=1000,
+                train_freq=10_000,
+                gradient_steps=1000,
+                action_noise=NormalActionNoise(np.zeros(3), 0.2 * np.ones(3)),
+                policy_delay=1,
+                target_policy_noise=0.0,
+                policy_kwargs={"net_arch": [256, 256], "n_critics": 1},
+                device="cpu",
+                seed=0,
+            )
+            start = time.perf_counter()
+            model.learn(steps)
+            return time.perf_counter() - start
+
+    return {
+        "advice-gym DDPG, authors preset": ours("none"),
+        "advice-gym LEA-V (3 advisors), authors preset": ours("lea-v"),
+        "SB3 DDPG, train_freq=10000, gradient_steps=1000": sb3_ddpg,
+    }
+
+
+def rounds(configs: dict[str, Callable[[], float]], n: int) -> dict[str, float]:
+    times: dict[str, list[float]] = {name: [] for name in configs}
+    for _ in range(n):
+        for name, run in configs.items():
+            times[name].append(run())
+    return {name: statistics.median(t) for name, t in times.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--run-steps", type=int, default=20_000)
+    parser.add_argument("--run-rounds", type=int, default=1)
+    args = parser.parse_args()
+    print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, 1 thread")
+    medians = rounds(per_step(args.steps), args.rounds)
+    bare = medians["bare Hopper-v5 step"]
+    print(f"\n| per step ({args.steps} steps, median of {args.rounds}) | us/step | x bare |")
+    print("|---|---|---|")
+    for name, seconds in medians.items():
+        print(f"| {name} | {seconds / args.steps * 1e6:.1f} | {seconds / bare:.2f} |")
+    runs = rounds(whole_runs(args.run_steps), args.run_rounds)
+    sb3 = runs["SB3 DDPG, train_freq=10000, gradient_steps=1000"]
+    print(f"\n| whole run, {args.run_steps} steps | seconds | steps/s | x SB3 speed |")
+    print("|---|---|---|---|")
+    for name, seconds in runs.items():
+        print(f"| {name} | {seconds:.1f} | {args.run_steps / seconds:.0f} | {sb3 / seconds:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
