@@ -151,3 +151,29 @@ def test_acting_without_module_calls_gives_the_same_numbers():
             assert torch.equal(actor.act(obs), actor(obs))
             assert torch.equal(critic.values(obs, act), critic(obs, act))
     assert actor.act(obs).grad_fn is None
+
+
+def test_one_state_selection_picks_what_the_batched_selection_picks():
+    from advice_gym.algorithms.lea import best_candidates, select_advice
+
+    torch.manual_seed(0)
+    agent = TD3(11, gym.make("Hopper-v5").action_space, AgentConfig(algorithm="td3"))
+    rng = np.random.default_rng(0)
+    picked = set()
+    for _ in range(200):
+        obs, student = rng.normal(size=11), rng.uniform(-1, 1, 3)
+        advice, valid = rng.uniform(-1, 1, (4, 3)), rng.random(4) < 0.7
+        for which in ("online", "target"):
+            index, _ = best_candidates(
+                agent,
+                agent.tensor(obs)[None],
+                agent.tensor(advice)[None],
+                torch.as_tensor(valid)[None],
+                agent.tensor(student)[None],
+                which,
+            )
+            chosen = select_advice(agent, obs, advice, valid, student, which)
+            assert chosen == int(index[0])
+            assert chosen == 4 or valid[chosen]  # never a masked advisor
+            picked.add(chosen)
+    assert len(picked) == 5  # every candidate wins somewhere

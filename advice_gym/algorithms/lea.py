@@ -23,7 +23,7 @@ import torch
 
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig
-from advice_gym.algorithms.common.networks import Actor
+from advice_gym.algorithms.common.networks import Actor, Critic
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
@@ -63,16 +63,20 @@ def select_advice(
     student_action: np.ndarray,
     which: str,
 ) -> int:
-    """Eq. 5 at one state: the index of the best candidate (``K`` = the student's action)."""
-    index, _ = best_candidates(
-        agent,
-        agent.tensor(obs).reshape(1, -1),
-        agent.tensor(advice).reshape(1, advice.shape[0], -1),
-        torch.as_tensor(np.asarray(valid, dtype=bool)[None], device=agent.device),
-        agent.tensor(student_action).reshape(1, -1),
-        which,
-    )
-    return int(index[0])
+    """Eq. 5 at one state: the index of the best candidate (``K`` = the student's action).
+
+    The values are `best_candidates`' (the same critic call on the same rows), computed with
+    fewer tensor operations: acting evaluates one state at a time, where each one counts.
+    """
+    k = advice.shape[0]
+    candidates = np.concatenate(
+        [np.reshape(advice, (k, -1)), np.reshape(student_action, (1, -1))]
+    ).astype(np.float32, copy=False)
+    states = np.repeat(np.reshape(obs, (1, -1)).astype(np.float32, copy=False), k + 1, axis=0)
+    critic = cast(Critic, agent.critic if which == "online" else agent.critic_target)
+    values = critic.values(agent.tensor(states), agent.tensor(candidates))[0].cpu().numpy()
+    values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
+    return int(np.argmax(values))
 
 
 def lea_act(
