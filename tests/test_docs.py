@@ -28,12 +28,28 @@ def test_the_blocks_are_found():
     assert blocks and all(code.strip() for _, code in blocks)
 
 
+@pytest.fixture
+def registries():
+    """Pages may register methods or formats (as the docs show); each page starts afresh."""
+    from adapters.formats import FORMATS
+    from advice_gym.algorithms.methods import METHODS
+
+    saved = [(registry, dict(registry)) for registry in (METHODS, FORMATS)]
+    yield
+    for registry, entries in saved:
+        registry.clear()
+        registry.update(entries)
+
+
+# torch.onnx.export(dynamo=False), as the advisors page uses it, is deprecated since torch 2.9
+@pytest.mark.filterwarnings("ignore:You are using the legacy TorchScript:DeprecationWarning")
+@pytest.mark.filterwarnings("ignore:The feature will be removed:DeprecationWarning")
 @pytest.mark.parametrize(
     "page",
     [p for p in PAGES if python_blocks(p)],
     ids=lambda p: str(p.relative_to(ROOT)),
 )
-def test_every_python_block_of_the_page_runs(page, tmp_path, monkeypatch):
+def test_every_python_block_of_the_page_runs(page, tmp_path, monkeypatch, registries):
     monkeypatch.chdir(tmp_path)
     namespace: dict[str, object] = {"__name__": "__docs__"}
     for line, code in python_blocks(page):
