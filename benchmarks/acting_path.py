@@ -28,6 +28,7 @@ from collections.abc import Callable
 import gymnasium as gym
 import numpy as np
 import torch
+from guided_env_overhead import time_steps
 
 from advice_gym import GuidedEnv
 from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config
@@ -44,41 +45,25 @@ def per_step(steps: int) -> dict[str, Callable[[], float]]:
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (steps, 3)).astype(np.float32)
 
-    def bare() -> float:
-        env = gym.make("Hopper-v5")
-        env.reset(seed=0)
-        start = time.perf_counter()
-        for action in actions:
-            _, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                env.reset()
-        return time.perf_counter() - start
-
-    def with_actor() -> float:
-        env = gym.make("Hopper-v5")
-        obs, _ = env.reset(seed=0)
-        start = time.perf_counter()
-        for _ in range(steps):
-            obs, _, terminated, truncated, _ = env.step(agent.act(obs, rng))
-            if terminated or truncated:
-                obs, _ = env.reset()
-        return time.perf_counter() - start
-
-    def lea_every_step() -> float:  # eq. 5 consulted at every step without a commitment
-        env = GuidedEnv(gym.make("Hopper-v5"), load_zoo("td3-Hopper*"), commitment=5)
+    def loop(env: gym.Env, choose: Callable[[np.ndarray, dict], np.ndarray]) -> float:
         obs, info = env.reset(seed=0)
         start = time.perf_counter()
         for _ in range(steps):
-            action = lea_act(agent, obs, info, env, rng, advice)
-            obs, _, terminated, truncated, info = env.step(action)
+            obs, _, terminated, truncated, info = env.step(choose(obs, info))
             if terminated or truncated:
                 obs, info = env.reset()
         return time.perf_counter() - start
 
+    guided = GuidedEnv(gym.make("Hopper-v5"), load_zoo("td3-Hopper*"), commitment=5)
     return {
-        "bare Hopper-v5 step": bare,
-        "+ the student's action (256x256 actor)": with_actor,
-        "+ 3 advisors, eq. 5 at every free step (LEA)": lea_every_step,
+        "bare Hopper-v5 step": lambda: time_steps(gym.make("Hopper-v5"), actions),
+        "+ the student's action (256x256 actor)": lambda: loop(
+            gym.make("Hopper-v5"), lambda obs, _: agent.act(obs, rng)
+        ),
+        # eq. 5 consulted at every step without a commitment
+        "+ 3 advisors, eq. 5 at every free step (LEA)": lambda: loop(
+            guided, lambda obs, info: lea_act(agent, obs, info, guided, rng, advice)
+        ),
     }
 
 
@@ -156,16 +141,19 @@ def main() -> None:
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, 1 thread")
     medians = rounds(per_step(args.steps), args.rounds)
     bare = medians["bare Hopper-v5 step"]
-    print(f"\n| per step ({args.steps} steps, median of {args.rounds}) | us/step | x bare |")
-    print("|---|---|---|")
-    for name, seconds in medians.items():
-        print(f"| {name} | {seconds / args.steps * 1e6:.1f} | {seconds / bare:.2f} |")
+    rows = [(n, f"{t / args.steps * 1e6:.1f}", f"{t / bare:.2f}") for n, t in medians.items()]
+    table(f"per step ({args.steps} steps, median of {args.rounds})", ["us/step", "x bare"], rows)
     runs = rounds(whole_runs(args.run_steps), args.run_rounds)
     sb3 = runs["SB3 DDPG, train_freq=10000, gradient_steps=1000"]
-    print(f"\n| whole run, {args.run_steps} steps | seconds | steps/s | x SB3 speed |")
-    print("|---|---|---|---|")
-    for name, seconds in runs.items():
-        print(f"| {name} | {seconds:.1f} | {args.run_steps / seconds:.0f} | {sb3 / seconds:.2f} |")
+    rows = [(n, f"{t:.1f}", f"{args.run_steps / t:.0f}", f"{sb3 / t:.2f}") for n, t in runs.items()]
+    table(f"whole run, {args.run_steps} steps", ["seconds", "steps/s", "x SB3 speed"], rows)
+
+
+def table(title: str, columns: list[str], rows: list[tuple[str, ...]]) -> None:
+    print(f"\n| {title} | " + " | ".join(columns) + " |")
+    print("|---" * (len(columns) + 1) + "|")
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
 
 
 if __name__ == "__main__":
