@@ -23,7 +23,7 @@ import statistics
 import tempfile
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -40,7 +40,7 @@ torch.set_num_threads(1)
 
 def per_step(steps: int) -> dict[str, Callable[[], float]]:
     """Configurations: each returns the seconds of ``steps`` steps."""
-    agent = TD3(11, gym.make("Hopper-v5").action_space, AgentConfig())
+    agent = TD3(11, gym.spaces.Box(-1.0, 1.0, (3,)), AgentConfig())  # Hopper's actions
     advice = load_config(overrides={"advice.reuse_prob": 1.0}).advice
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (steps, 3)).astype(np.float32)
@@ -145,11 +145,13 @@ def main() -> None:
     table(f"per step ({args.steps} steps, median of {args.rounds})", ["us/step", "x bare"], rows)
     runs = rounds(whole_runs(args.run_steps), args.run_rounds)
     sb3 = runs["SB3 DDPG, train_freq=10000, gradient_steps=1000"]
-    rows = [(n, f"{t:.1f}", f"{args.run_steps / t:.0f}", f"{sb3 / t:.2f}") for n, t in runs.items()]
-    table(f"whole run, {args.run_steps} steps", ["seconds", "steps/s", "x SB3 speed"], rows)
+    rows2 = [
+        (n, f"{t:.1f}", f"{args.run_steps / t:.0f}", f"{sb3 / t:.2f}") for n, t in runs.items()
+    ]
+    table(f"whole run, {args.run_steps} steps", ["seconds", "steps/s", "x SB3 speed"], rows2)
 
 
-def table(title: str, columns: list[str], rows: list[tuple[str, ...]]) -> None:
+def table(title: str, columns: list[str], rows: Sequence[tuple[str, ...]]) -> None:
     print(f"\n| {title} | " + " | ".join(columns) + " |")
     print("|---" * (len(columns) + 1) + "|")
     for row in rows:

@@ -22,6 +22,7 @@ import statistics
 import tempfile
 import time
 from collections.abc import Callable
+from typing import cast
 
 import gymnasium as gym
 import numpy as np
@@ -81,7 +82,7 @@ def onnx_advisors(count: int, folder: str) -> list | None:
         path = os.path.join(folder, f"advisor{k}.onnx")
         torch.onnx.export(
             advisor._module,
-            torch.zeros(1, 11),
+            (torch.zeros(1, 11),),
             path,
             input_names=["input"],
             dynamic_axes={"input": {0: "batch"}},
@@ -91,8 +92,8 @@ def onnx_advisors(count: int, folder: str) -> list | None:
         out.append(
             OnnxAdvisor(
                 path,
-                observation_space=env.observation_space,
-                action_space=env.action_space,
+                observation_space=cast(gym.spaces.Box, env.observation_space),
+                action_space=cast(gym.spaces.Box, env.action_space),
                 name=f"o{k}",
             )
         )
@@ -102,18 +103,22 @@ def onnx_advisors(count: int, folder: str) -> list | None:
 def configurations(folder: str) -> dict[str, Callable[[], gym.Env]]:
     """Name -> factory of the env to time."""
     configs: dict[str, Callable[[], gym.Env]] = {"bare Hopper-v5": lambda: gym.make("Hopper-v5")}
-    for k in (1, 3, 8):
-        configs[f"GuidedEnv, {k} MLP (numpy)"] = lambda k=k: GuidedEnv(
+
+    def numpy_mlps(k: int) -> Callable[[], gym.Env]:
+        return lambda: GuidedEnv(
             gym.make("Hopper-v5"),
             [mlp_advisor(f"m{i}", seed=i) for i in range(k)],
             random_advisor=False,
         )
+
+    for k in (1, 3, 8):
+        configs[f"GuidedEnv, {k} MLP (numpy)"] = numpy_mlps(k)
     configs["GuidedEnv, 3 MLP + random"] = lambda: GuidedEnv(
         gym.make("Hopper-v5"), [mlp_advisor(f"m{i}", seed=i) for i in range(3)]
     )
     if torch_advisors(1) is not None:
         configs["GuidedEnv, 3 MLP (torch)"] = lambda: GuidedEnv(
-            gym.make("Hopper-v5"), torch_advisors(3), random_advisor=False
+            gym.make("Hopper-v5"), torch_advisors(3) or [], random_advisor=False
         )
     onnx = onnx_advisors(3, folder)
     if onnx is not None:

@@ -28,7 +28,7 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -118,7 +118,7 @@ def train_sb3(run: ParityRun) -> dict[int, Path]:
 
     hp = HYPERPARAMETERS
     env = gym.make(run.env_id)
-    act_size = int(np.prod(env.action_space.shape))
+    act_size = int(np.prod(env.action_space.shape or ()))
     files = {s: run.folder / "train" / f"model_step{s}.zip" for s in run.snapshots}
 
     class Snapshots(BaseCallback):
@@ -167,8 +167,8 @@ def evaluate(run: ParityRun, files: dict[int, Path]) -> list[dict[str, float]]:
         advisor = load_advisor(
             "native" if run.library == "ours" else "sb3",
             path,
-            observation_space=env.observation_space,
-            action_space=env.action_space,
+            observation_space=cast(gym.spaces.Box, env.observation_space),
+            action_space=cast(gym.spaces.Box, env.action_space),
         )
         measured = measure_advisor(
             advisor, lambda: gym.make(run.env_id), episodes=run.eval_episodes, seed=EVAL_SEED

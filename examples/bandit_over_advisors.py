@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> None:
     total = sum(counts.values())
     print(f"GuidedEnv(Hopper-v5), {args.episodes} episodes, commitment C={args.commitment}")
     print(f"{'who acted':<14}{'steps':>8}{'share':>8}{'reward/step':>13}")
-    for arm in result["arms"]:  # type: ignore[union-attr]
+    for arm in result["arms"]:  # type: ignore[union-attr,attr-defined]
         mean = result["mean_reward"][arm]  # type: ignore[index]
         print(f"{arm:<14}{counts[arm]:>8}{counts[arm] / total:>8.1%}{mean:>13.3f}")
     returns = np.asarray(result["returns"])

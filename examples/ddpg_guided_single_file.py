@@ -79,8 +79,9 @@ def train(args: argparse.Namespace) -> dict[str, int]:
     torch.set_num_threads(1)
 
     env = GuidedEnv(gym.make(args.env_id), load_zoo(args.advisors), commitment=args.commitment)
+    assert isinstance(env.action_space, gym.spaces.Box), "DDPG needs continuous actions"
     low, high = env.action_space.low, env.action_space.high
-    obs_size, act_size = env.observation_space.shape[0], env.action_space.shape[0]
+    obs_size, act_size = int(np.prod(env.observation_space.shape or ())), len(low)
     actor, qf = Actor(obs_size, low, high), QNetwork(obs_size, act_size)
     target_actor, qf_target = Actor(obs_size, low, high), QNetwork(obs_size, act_size)
     target_actor.load_state_dict(actor.state_dict())

@@ -18,7 +18,7 @@ import numpy as np
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.evaluation import evaluate_policy
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from adapters.agents.sb3 import ExecutedActionReplayBuffer, LEASelection
 from advice_gym import CallableAdvisor, GuidedEnv
@@ -44,14 +44,14 @@ class Evaluations(BaseCallback):
     def _on_step(self) -> bool:
         if self.num_timesteps % self.every == 0:
             mean, _ = evaluate_policy(self.model, gym.make("Pendulum-v1"), n_eval_episodes=10)
-            self.returns.append(float(mean))
+            self.returns.append(float(np.mean(mean)))
         return True
 
 
 def train(advice: bool, steps: int, seed: int, every: int) -> list[float]:
     """One run; its evaluation returns."""
     advisor = CallableAdvisor(swing_up, name="swing-up")
-    venv = DummyVecEnv([lambda: GuidedEnv(gym.make("Pendulum-v1"), [advisor])])
+    venv: VecEnv = DummyVecEnv([lambda: GuidedEnv(gym.make("Pendulum-v1"), [advisor])])
     if advice:
         venv = LEASelection(venv, reuse_prob=0.2, seed=seed)
     model = TD3(

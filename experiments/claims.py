@@ -134,7 +134,9 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             )
         )
 
-    def diff_row(claim: str, text: str, stat: Stat, samples: Callable[[], dict]) -> None:
+    def diff_row(
+        claim: str, text: str, stat: Stat, samples: Callable[..., dict[str, np.ndarray]]
+    ) -> None:
         try:
             drawn = samples()
         except KeyError:
@@ -206,16 +208,23 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
                 ("C4", f"{library}: LEA-V sooner to {fig6.threshold:g} than DDPG", text, result)
             )
             best = best_advisor_return(files)
+
+            def above(s: dict[str, np.ndarray], best: float = best) -> float:
+                return iqm(s["a"]) - best
+
+            def capped(s: dict[str, np.ndarray], best: float = best) -> float:
+                return best - iqm(s["a"])
+
             diff_row(
                 "C4",
                 f"{library}: IQM LEA-V - best advisor's return on the target ({best:.0f})",
-                lambda s, best=best: iqm(s["a"]) - best,
+                above,
                 lambda library=library: {"a": fig6.final(f"lea-v/{library}/default")},
             )
             diff_row(
                 "C4",
                 f"{library}: LEA-P capped by its advisors: {best:.0f} - IQM LEA-P",
-                lambda s, best=best: best - iqm(s["a"]),
+                capped,
                 lambda library=library: {"a": fig6.final(f"lea-p/{library}/default")},
             )
         for fewer, more in (("one", "two"), ("two", "three")):
