@@ -1,7 +1,8 @@
 # Fig. 5 of the LEA paper at the scale of a 2-core machine: one weak, medium or strong DDPG
 # advisor trained on the target itself (the shipped zoo's ddpg-Hopper-*), on Hopper-v5.
 # Scaled down from experiments/paper/fig5-advisor-quality-hopper.yaml: 150,000 steps instead
-# of 2,000,000, 3 seeds instead of 5, 5 evaluation episodes instead of 10.
+# of 2,000,000, 3 seeds instead of 5, 5 evaluation episodes instead of 10,
+# a threshold of 300 instead of 500.
 name: fig5-advisor-quality (cpu)
 base:
   env_id: Hopper-v5
@@ -15,4 +16,4 @@ libraries:
   strong: [{format: zoo, path: ddpg-Hopper-strong}]
 seeds: [0, 1, 2]
 last_evaluations: 3
-threshold: 500
+threshold: 300

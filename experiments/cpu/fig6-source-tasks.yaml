@@ -2,7 +2,8 @@
 # modified Walker2d source tasks (the shipped zoo), on Walker2d-v5.
 # Scaled down from experiments/paper/fig6-source-tasks.yaml: 150,000 steps instead of
 # 2,000,000 (15 of the authors' update phases), 3 seeds instead of 5, 5 evaluation episodes
-# instead of 10; fine-tuning starts from the first advisor only.
+# instead of 10, a threshold of 300 instead of 500; fine-tuning starts from the first advisor
+# only.
 name: fig6-source-tasks (cpu)
 base:
   env_id: Walker2d-v5
@@ -21,4 +22,4 @@ libraries:
 exclude: ["finetune/two/*", "finetune/three/*"]
 seeds: [0, 1, 2]
 last_evaluations: 3
-threshold: 500
+threshold: 300
