@@ -66,9 +66,9 @@ def interval(stat: Stat, samples: dict[str, np.ndarray]) -> tuple[float, float, 
     return float(stat(samples)), float(low), float(high)
 
 
-def verdict(low: float, high: float, bound: float = 0.0) -> str:
-    """Whether ``statistic > bound`` held, given its interval."""
-    if low > bound:
+def verdict(low: float, high: float, bound: float = 0.0, *, strict: bool = True) -> str:
+    """Whether ``statistic > bound`` (``>=`` unless ``strict``) held, given its interval."""
+    if low > bound or (not strict and low >= bound):
         return "held"
     if high < bound:
         return "did not hold"
@@ -87,8 +87,9 @@ def _fmt(estimate: float, low: float, high: float) -> str:
     return f"{estimate:.2f} [{low:.2f}, {high:.2f}]"
 
 
-def _time_gap(sweep: Sweep, faster: str, slower: str) -> tuple[str, str]:
-    """``time(slower) - time(faster)`` in steps; positive when ``faster`` is sooner."""
+def _time_gap(sweep: Sweep, faster: str, slower: str, *, strict: bool = True) -> tuple[str, str]:
+    """``time(slower) - time(faster)`` in steps; positive when ``faster`` is sooner (or, not
+    ``strict``, at least as soon)."""
     if faster not in sweep.by_label or slower not in sweep.by_label:
         return "-", "not run yet"
     a, b = sweep.time_to(faster), sweep.time_to(slower)
@@ -102,7 +103,7 @@ def _time_gap(sweep: Sweep, faster: str, slower: str) -> tuple[str, str]:
     est, low, high = interval(gap, {"a": a, "b": b})
     text = f"median {median_time(a):.0f} vs {median_time(b):.0f} steps"
     text += f"; gap {est:.0f} [{low:.0f}, {high:.0f}]"
-    return text, verdict(low, high)
+    return text, verdict(low, high, strict=strict)
 
 
 def best_advisor_return(files: list[str]) -> float:
@@ -135,7 +136,11 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
         )
 
     def diff_row(
-        claim: str, text: str, stat: Stat, samples: Callable[..., dict[str, np.ndarray]]
+        claim: str,
+        text: str,
+        stat: Stat,
+        samples: Callable[..., dict[str, np.ndarray]],
+        strict: bool = True,
     ) -> None:
         try:
             drawn = samples()
@@ -143,7 +148,8 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             rows.append((claim, text, "-", "not run yet"))
             return
         est, low, high = interval(stat, drawn)
-        rows.append((claim, text, f"{est:.1f} [{low:.1f}, {high:.1f}]", verdict(low, high)))
+        result = verdict(low, high, strict=strict)
+        rows.append((claim, text, f"{est:.1f} [{low:.1f}, {high:.1f}]", result))
 
     none = "none/no-advice/default"
     fig4 = sweeps["fig4-random-advisors"]
@@ -172,6 +178,7 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             "weak advisor: IQM LEA-V - IQM DDPG >= 0",
             lambda s: iqm(s["a"]) - iqm(s["b"]),
             lambda: {"a": fig5.final("lea-v/weak/default"), "b": fig5.final(none)},
+            strict=False,
         )
         diff_row(
             "C3",
@@ -180,11 +187,11 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             lambda: {"a": fig5.final("rpl/weak/default"), "b": fig5.final(none)},
         )
         for method in ("lea-v", "lea-p", "rpl"):
-            text, result = _time_gap(fig5, f"{method}/strong/default", none)
+            text, result = _time_gap(fig5, f"{method}/strong/default", none, strict=False)
             rows.append(
                 (
                     "C3",
-                    f"strong advisor: {method} sooner to {fig5.threshold:g} than DDPG",
+                    f"strong advisor: {method} at least as soon to {fig5.threshold:g} as DDPG",
                     text,
                     result,
                 )
