@@ -195,7 +195,9 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
 
 def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -> None:
     plt = _pyplot()
-    libraries = sorted({c.library for c in conditions if c.library != NO_LIBRARY}) or [NO_LIBRARY]
+    # in the spec's order, which is the order the conditions come in
+    libraries = list(dict.fromkeys(c.library for c in conditions if c.library != NO_LIBRARY))
+    libraries = libraries or [NO_LIBRARY]
     fig, axes = plt.subplots(1, len(libraries), figsize=(5 * len(libraries), 3.6), squeeze=False)
     for ax, library in zip(axes[0], libraries, strict=True):
         for cond in conditions:
@@ -212,6 +214,7 @@ def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -
                 ax.fill_between(steps, ci["c"][0], ci["c"][1], alpha=0.2)
         ax.set_title(f"library: {library}")
         ax.set_xlabel("environment steps")
+        ax.xaxis.set_major_formatter(_thousands())
         ax.set_ylabel(f"return (EMA over {EMA_SPAN} evaluations)")
         ax.legend(fontsize=8)
     fig.suptitle("mean over seeds, 95% bootstrap CI", fontsize=9)
@@ -233,6 +236,7 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
         ax.stackplot(cond.steps[:n], shares, labels=names)
         ax.set_title(f"{cond.label} [{cond.library}]", fontsize=9)
         ax.set_xlabel("environment steps")
+        ax.xaxis.set_major_formatter(_thousands())
         ax.set_ylabel("share of steps acted")
         ax.set_ylim(0, 1)
         ax.legend(fontsize=7, loc="lower left")
@@ -241,6 +245,13 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _thousands() -> Any:
+    """Tick labels ``50k`` for 50,000 steps (full numbers run into each other)."""
+    from matplotlib.ticker import FuncFormatter
+
+    return FuncFormatter(lambda x, _: f"{x / 1000:g}k" if x else "0")
 
 
 def _pyplot() -> Any:

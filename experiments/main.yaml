@@ -1,0 +1,17 @@
+# The README's main job: the shortest comparison of the paper's experiments whose difference
+# lies beyond its confidence interval. From Fig. 5 at the scale of a 2-core machine
+# (experiments/cpu/fig5-advisor-quality.yaml, the same runs): with one weak advisor (DDPG on
+# Hopper-v5 after 5,000 steps), residual learning stays at the advisor's level while DDPG
+# doubles it, and LEA-V stays within DDPG's interval.
+name: main (LEA-V, RPL and DDPG with a weak advisor, Hopper-v5)
+base:
+  env_id: Hopper-v5
+  preset: authors
+  total_steps: 150000
+  eval_episodes: 5
+methods: [lea-v, rpl, none]
+libraries:
+  weak: [{format: zoo, path: ddpg-Hopper-weak}]
+seeds: [0, 1, 2]
+last_evaluations: 3
+threshold: 300
