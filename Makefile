@@ -16,10 +16,13 @@ $(VENV)/.installed: pyproject.toml Makefile
 	$(PIP) install --quiet -e ".[all]"
 	touch $@
 
-MAIN_STEPS ?= 40000
-## main: the main job (see README): LEA-V against DDPG on Hopper-v5, side by side
+MAIN_SPEC ?= experiments/main.yaml
+## main: the main job (see README): LEA-V, RPL and DDPG with a weak advisor on Hopper-v5,
+## 3 seeds each, two runs at a time; then the report (resumable: run it again to go on)
 main: $(VENV)/.installed
-	$(PY) examples/lea_vs_ddpg.py --steps $(MAIN_STEPS) --seeds 1 --out runs/main
+	$(VENV)/bin/advice-gym sweep $(MAIN_SPEC) --out runs/main --jobs 2
+	$(VENV)/bin/advice-gym report runs/main
+	@cat runs/main/report.md
 
 ## test: lint, the test suite with doctests, and the documentation site
 test: $(VENV)/.installed

@@ -95,13 +95,15 @@ def _time_gap(sweep: Sweep, faster: str, slower: str, *, strict: bool = True) ->
     a, b = sweep.time_to(faster), sweep.time_to(slower)
     if not np.isfinite(a).any() and not np.isfinite(b).any():
         return "neither reached the threshold", "inconclusive"
-    cap = 10 * max(np.nanmax(np.where(np.isfinite(np.r_[a, b]), np.r_[a, b], 0)), 1.0)
+    steps = sweep.by_label[slower].steps
+    cap = float(steps[-1] + (steps[-1] - steps[-2] if len(steps) > 1 else steps[-1]))
 
-    def gap(s: dict[str, np.ndarray]) -> float:  # never reaching counts as a large time
+    def gap(s: dict[str, np.ndarray]) -> float:  # never: one evaluation after the run's end
         return median_time(np.minimum(s["b"], cap)) - median_time(np.minimum(s["a"], cap))
 
     est, low, high = interval(gap, {"a": a, "b": b})
     text = f"median {median_time(a):.0f} vs {median_time(b):.0f} steps"
+    text += f" (inf: never, counted as {cap:.0f})"
     text += f"; gap {est:.0f} [{low:.0f}, {high:.0f}]"
     return text, verdict(low, high, strict=strict)
 

@@ -120,3 +120,13 @@ def test_the_claims_are_judged_from_the_sweeps(tmp_path):
     assert verdicts[("C3", "weak advisor: IQM LEA-V - IQM DDPG >= 0")] == "held"
     assert verdicts[("C3", "weak advisor: IQM DDPG - IQM RPL > 0")] == "held"
     assert [v for (c, _), v in verdicts.items() if c in ("C4", "C5")] == ["not run"] * 2
+
+
+def test_the_main_job_is_a_part_of_fig5_at_cpu_scale(tmp_path):
+    main_job = load_spec(EXPERIMENTS / "main.yaml")
+    fig5 = load_spec(EXPERIMENTS / "cpu" / "fig5-advisor-quality.yaml")
+    assert main_job.base == fig5.base and main_job.seeds == fig5.seeds
+    assert set(main_job.methods) <= set(fig5.methods)
+    assert all(fig5.libraries[name] == lib for name, lib in main_job.libraries.items())
+    runs = {r.id for r in main_job.runs(tmp_path)}
+    assert runs <= {r.id for r in fig5.runs(tmp_path)} and len(runs) == 9

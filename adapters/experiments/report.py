@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import csv
 import json
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -136,7 +137,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     def iqm(x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.array([rmetrics.aggregate_iqm(x)])
 
-    estimates, intervals = rly.get_interval_estimates(scores, iqm, reps=reps)
+    estimates, intervals = _intervals(rly, scores, iqm, reps)
     baselines = {c.variant: c for c in conditions if c.method == "none"}
     only_baseline = next(iter(baselines.values())) if len(baselines) == 1 else None
     lines = [
@@ -163,9 +164,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
             if base_iqm > 0:  # a ratio of negative returns would read backwards
                 ratio = f"{float(estimates[key][0]) / base_iqm:.2f}"
             pair = {"pair": (finals[:, None], base.finals(last)[:, None])}
-            p_est, p_ci = rly.get_interval_estimates(
-                pair, rmetrics.probability_of_improvement, reps=reps
-            )
+            p_est, p_ci = _intervals(rly, pair, rmetrics.probability_of_improvement, reps)
             improvement = (
                 f"{float(p_est['pair']):.2f} [{p_ci['pair'][0, 0]:.2f}, {p_ci['pair'][1, 0]:.2f}]"
             )
@@ -208,8 +207,8 @@ def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -
             mean = curves.mean(axis=0)
             ax.plot(steps, mean, label=cond.label)
             if len(curves) > 1:
-                _, ci = rly.get_interval_estimates(
-                    {"c": curves}, lambda x: x.mean(axis=0), reps=max(200, reps // 10)
+                _, ci = _intervals(
+                    rly, {"c": curves}, lambda x: x.mean(axis=0), max(200, reps // 10)
                 )
                 ax.fill_between(steps, ci["c"][0], ci["c"][1], alpha=0.2)
         ax.set_title(f"library: {library}")
@@ -245,6 +244,17 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _intervals(rly: Any, scores: Any, func: Any, reps: int) -> tuple[Any, Any]:
+    """rliable's estimates and stratified-bootstrap intervals, from a fixed resampling stream
+    (so that a report is remade exactly)."""
+    with warnings.catch_warnings():
+        # rliable hands its RandomState to arch, which now asks for it under another name
+        warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
+        return rly.get_interval_estimates(
+            scores, func, reps=reps, random_state=np.random.RandomState(0)
+        )
 
 
 def _thousands() -> Any:
