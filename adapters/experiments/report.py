@@ -197,6 +197,8 @@ def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -
     # in the spec's order, which is the order the conditions come in
     libraries = list(dict.fromkeys(c.library for c in conditions if c.library != NO_LIBRARY))
     libraries = libraries or [NO_LIBRARY]
+    labels = list(dict.fromkeys(c.label for c in conditions))  # one colour each, every panel
+    colours = {label: f"C{i % 10}" for i, label in enumerate(labels)}
     fig, axes = plt.subplots(1, len(libraries), figsize=(5 * len(libraries), 3.6), squeeze=False)
     for ax, library in zip(axes[0], libraries, strict=True):
         for cond in conditions:
@@ -205,12 +207,12 @@ def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -
             curves = ema(cond.aligned())
             steps = cond.steps[: curves.shape[1]]
             mean = curves.mean(axis=0)
-            ax.plot(steps, mean, label=cond.label)
+            ax.plot(steps, mean, label=cond.label, color=colours[cond.label])
             if len(curves) > 1:
                 _, ci = _intervals(
                     rly, {"c": curves}, lambda x: x.mean(axis=0), max(200, reps // 10)
                 )
-                ax.fill_between(steps, ci["c"][0], ci["c"][1], alpha=0.2)
+                ax.fill_between(steps, ci["c"][0], ci["c"][1], alpha=0.2, color=colours[cond.label])
         ax.set_title(f"library: {library}")
         ax.set_xlabel("environment steps")
         ax.xaxis.set_major_formatter(_thousands())
