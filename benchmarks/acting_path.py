@@ -24,6 +24,7 @@ import tempfile
 import time
 import warnings
 from collections.abc import Callable, Sequence
+from typing import cast
 
 import gymnasium as gym
 import numpy as np
@@ -32,38 +33,63 @@ from guided_env_overhead import time_steps
 
 from advice_gym import GuidedEnv
 from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config
-from advice_gym.algorithms.lea import lea_act
+from advice_gym.algorithms.common.buffer import ReplayBuffer
+from advice_gym.algorithms.common.networks import Actor
+from advice_gym.algorithms.lea import select_advice
 from advice_gym.zoo import load_zoo
 
 torch.set_num_threads(1)
 
 
 def per_step(steps: int) -> dict[str, Callable[[], float]]:
-    """Configurations: each returns the seconds of ``steps`` steps."""
+    """Configurations: each returns the seconds of ``steps`` steps.
+
+    Every configuration executes the same pre-drawn actions (so the same episodes, resets
+    included) and does its acting work beside them: what each row adds is that work alone.
+    """
     agent = TD3(11, gym.spaces.Box(-1.0, 1.0, (3,)), AgentConfig())  # Hopper's actions
-    advice = load_config(overrides={"advice.reuse_prob": 1.0}).advice
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (steps, 3)).astype(np.float32)
+    advisors = load_zoo("td3-Hopper*")
+    buffer = ReplayBuffer(steps, 11, 3, num_advisors=len(advisors) + 1, store_next_advice=True)
 
-    def loop(env: gym.Env, choose: Callable[[np.ndarray, dict], np.ndarray]) -> float:
+    def loop(env: gym.Env, work: Callable[[np.ndarray, dict], object]) -> float:
+        buffer.position = buffer.size = 0
         obs, info = env.reset(seed=0)
         start = time.perf_counter()
-        for _ in range(steps):
-            obs, _, terminated, truncated, info = env.step(choose(obs, info))
+        for action in actions:
+            work(obs, info)
+            obs, _, terminated, truncated, info = env.step(action)
             if terminated or truncated:
                 obs, info = env.reset()
         return time.perf_counter() - start
 
-    guided = GuidedEnv(gym.make("Hopper-v5"), load_zoo("td3-Hopper*"), commitment=5)
+    def student(obs: np.ndarray, _: dict) -> object:
+        return agent.act(obs, rng)
+
+    def lea(obs: np.ndarray, info: dict) -> np.ndarray:
+        """Eq. 5 over the advice on offer and the student's action, as at a free step."""
+        target_actor = cast(Actor, agent.actor_target)
+        mu = target_actor.act(agent.tensor(obs).reshape(1, -1))[0].numpy()
+        select_advice(agent, obs, info["advice"], info["advice_valid"], mu, "target")
+        return agent.act(obs, rng)
+
+    def lea_and_buffer(obs: np.ndarray, info: dict) -> np.ndarray:
+        action = lea(obs, info)
+        buffer.add(obs, action, 0.0, obs, False, next_advice=(info["advice"], info["advice_valid"]))
+        return action
+
+    def guided() -> gym.Env:
+        return GuidedEnv(gym.make("Hopper-v5"), advisors, commitment=5)
+
     return {
         "bare Hopper-v5 step": lambda: time_steps(gym.make("Hopper-v5"), actions),
-        "+ the student's action (256x256 actor)": lambda: loop(
-            gym.make("Hopper-v5"), lambda obs, _: agent.act(obs, rng)
+        "+ the student's action (256x256 actor, noise)": lambda: loop(
+            gym.make("Hopper-v5"), student
         ),
-        # eq. 5 consulted at every step without a commitment
-        "+ 3 advisors, eq. 5 at every free step (LEA)": lambda: loop(
-            guided, lambda obs, info: lea_act(agent, obs, info, guided, rng, advice)
-        ),
+        "+ advice of 3 MLPs and random (GuidedEnv)": lambda: loop(guided(), lambda o, i: None),
+        "+ advice, eq. 5 and the student's action (LEA)": lambda: loop(guided(), lea),
+        "+ advice, eq. 5, action and the replay buffer": lambda: loop(guided(), lea_and_buffer),
     }
 
 
@@ -135,7 +161,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--run-steps", type=int, default=20_000)
+    parser.add_argument("--run-steps", type=int, default=20_000, help="0: no whole runs")
     parser.add_argument("--run-rounds", type=int, default=1)
     args = parser.parse_args()
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, 1 thread")
@@ -143,6 +169,8 @@ def main() -> None:
     bare = medians["bare Hopper-v5 step"]
     rows = [(n, f"{t / args.steps * 1e6:.1f}", f"{t / bare:.2f}") for n, t in medians.items()]
     table(f"per step ({args.steps} steps, median of {args.rounds})", ["us/step", "x bare"], rows)
+    if args.run_steps == 0:
+        return
     runs = rounds(whole_runs(args.run_steps), args.run_rounds)
     sb3 = runs["SB3 DDPG, train_freq=10000, gradient_steps=1000"]
     rows2 = [

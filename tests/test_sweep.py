@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import csv
+import json
 import os
+import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -15,6 +18,7 @@ import pytest
 pytest.importorskip("torch")
 
 from adapters.cli import main
+from adapters.experiments.runner import run_one
 from adapters.experiments.spec import load_spec
 
 SPEC = """
@@ -48,9 +52,9 @@ def test_the_grid_expands_to_stable_folders(tmp_path):
     ids = [r.id for r in spec.runs(tmp_path)]
     assert ids == [
         "none/no-advice/default/seed0",
-        "none/no-advice/default/seed1",
         "lea-v/random-2/default/seed0",
         "lea-v/missing/default/seed0",
+        "none/no-advice/default/seed1",
         "lea-v/random-2/default/seed1",
         "lea-v/missing/default/seed1",
     ]
@@ -96,6 +100,7 @@ def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
     os.killpg(first.pid, signal.SIGKILL)  # the sweep and its worker, mid-run
     first.wait()
     assert list(root.glob("*/*/*/*/checkpoint.pt"))
+    assert list(root.glob("*/*/*/*/running.json"))  # the dead process's lock, taken over below
     second = subprocess.run([*command, "--jobs", "2", "--quiet"], capture_output=True, text=True)
     assert second.returncode == 1  # the runs of the missing library failed
     assert "failed lea-v/missing/default/seed0: AdvisorFileError" in second.stderr
@@ -112,6 +117,7 @@ def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
     assert main(["sweep", str(spec), "--out", str(straight), "--jobs", "2", "--quiet"]) == 1
     for run in done:
         assert _metrics(root / run) == _metrics(straight / run), run
+    assert not list(root.glob("*/*/*/*/running.json"))
     # a third invocation finds everything finished
     third = subprocess.run([*command, "--quiet"], capture_output=True, text=True)
     assert "0 runs finished now, 4 before, 2 failed" in third.stdout
@@ -122,6 +128,31 @@ def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
     assert "lea-v/missing/default/seed0" in report  # listed as missing
     for image in ("curves.png", "usage.png"):
         assert (root / image).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_run_held_by_a_live_process_is_left_to_it(tmp_path):
+    run = load_spec(_spec(tmp_path)).runs(tmp_path / "sweep")[0]
+    run.folder.mkdir(parents=True)
+    lock = run.folder / "running.json"
+    lock.write_text(json.dumps({"host": socket.gethostname(), "pid": os.getpid()}))
+    outcome = run_one(run, {})
+    assert outcome.status == "busy"
+    assert f"running in process {os.getpid()}" in (outcome.error or "")
+    assert sorted(p.name for p in run.folder.iterdir()) == ["running.json"]  # nothing trained
+
+
+def test_two_sweeps_on_one_folder_share_its_runs(tmp_path):
+    spec = _spec(tmp_path)
+    root = tmp_path / "sweep"
+    command = [sys.executable, "-m", "adapters.cli", "sweep", str(spec), "--out", str(root)]
+    both = [subprocess.Popen([*command, "--quiet"], stdout=subprocess.PIPE, text=True)]
+    both.append(subprocess.Popen([*command, "--quiet"], stdout=subprocess.PIPE, text=True))
+    outputs = [p.communicate(timeout=600)[0] for p in both]
+    assert [p.returncode for p in both] == [0, 0]
+    finished = [int(re.search(r"(\d+) runs finished now", out).group(1)) for out in outputs]
+    assert sum(finished) == 4, outputs  # each run trained once, by one of the two
+    assert len(list(root.glob("*/*/*/*/done.json"))) == 4
+    assert not list(root.glob("*/*/*/*/running.json"))
 
 
 def test_the_ray_backend_gives_the_local_backends_metrics(tmp_path):

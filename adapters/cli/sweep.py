@@ -55,7 +55,11 @@ def run(args: argparse.Namespace) -> int:
     failed = [o for o in outcomes if o.status == "failed"]
     done = sum(o.status == "done" for o in outcomes)
     skipped = sum(o.status == "skipped" for o in outcomes)
-    print(f"{root}: {done} runs finished now, {skipped} before, {len(failed)} failed")
+    busy = [o for o in outcomes if o.status == "busy"]
+    elsewhere = f", {len(busy)} left to other processes" if busy else ""
+    print(f"{root}: {done} runs finished now, {skipped} before{elsewhere}, {len(failed)} failed")
+    for o in busy:
+        print(f"  left {o.run_id}: {o.error}")
     for o in failed:
         print(f"  failed {o.run_id}: {o.error} (log: {o.log})", file=sys.stderr)
     return 1 if failed else 0

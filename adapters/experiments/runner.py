@@ -3,13 +3,17 @@
 A finished run (its ``done.json`` exists) is skipped; an interrupted one continues from its
 checkpoint; a failing one does not stop the others and is reported at the end with its error
 and its ``error.log``. Several invocations, or machines sharing the folder, can complete one
-sweep between them.
+sweep between them, at the same time too: a run in progress holds ``running.json`` (its host
+and process), and another sweep leaves that run to it. A lock left by a process of this host
+that no longer exists is taken over.
 """
 
 from __future__ import annotations
 
 import json
 import multiprocessing
+import os
+import socket
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -25,11 +29,13 @@ from adapters.experiments.spec import Run, SweepSpec
 __all__ = ["RunOutcome", "run_one", "run_sweep"]
 
 DONE = "done.json"
+LOCK = "running.json"
 
 
 @dataclass(frozen=True)
 class RunOutcome:
-    """How one run ended: ``status`` is ``"done"``, ``"skipped"`` (done before) or ``"failed"``."""
+    """How one run ended: ``status`` is ``"done"``, ``"skipped"`` (done before), ``"failed"``,
+    or ``"busy"`` (another process is running it; ``error`` says which)."""
 
     run_id: str
     status: str
@@ -41,6 +47,57 @@ def run_one(run: Run, base: dict[str, Any], threads: int = 1) -> RunOutcome:
     """Train one run to its end (resuming from its checkpoint); never raises."""
     if (run.folder / DONE).exists():
         return RunOutcome(run.id, "skipped")
+    holder = _claim(run.folder / LOCK)
+    if holder is not None:
+        return RunOutcome(run.id, "busy", holder)
+    try:
+        if (run.folder / DONE).exists():  # finished by its holder since the first look
+            return RunOutcome(run.id, "skipped")
+        return _train(run, base, threads)
+    finally:
+        (run.folder / LOCK).unlink(missing_ok=True)
+
+
+def _claim(lock: Path) -> str | None:
+    """Take a run's lock: ``None`` when taken, else who holds it."""
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    me = {"host": socket.gethostname(), "pid": os.getpid()}
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                holder = json.loads(lock.read_text())
+            except (OSError, ValueError):  # being written, or removed meanwhile
+                holder = {}
+            if holder.get("host") == me["host"] and not _alive(int(holder.get("pid", -1))):
+                lock.unlink(missing_ok=True)  # its process is gone: take the run over
+                continue
+            return (
+                f"running in process {holder.get('pid', '?')} on {holder.get('host', '?')} "
+                f"(delete {lock} if it is not)"
+            )
+        with os.fdopen(fd, "w") as out:
+            json.dump(me, out)
+        return None
+    return f"{lock} is being taken by another process"
+
+
+def _alive(pid: int) -> bool:
+    """Whether a process of this host has that id."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def _train(run: Run, base: dict[str, Any], threads: int) -> RunOutcome:
+    """`run_one` once the run's lock is held."""
     try:
         import torch
 

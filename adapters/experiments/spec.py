@@ -74,7 +74,12 @@ class SweepSpec(BaseModel):
         return methods
 
     def runs(self, root: Path) -> list[Run]:
-        """Every run of the grid, in a stable order, with its folder under ``root``.
+        """Every run of the grid, with its folder under ``root``, seed by seed.
+
+        Every condition of the first seed comes before any run of the next seed, the baseline
+        included, so that a sweep stopped partway holds complete comparisons for its first
+        seeds; within a seed, conditions follow the spec's order of methods, variants and
+        libraries.
 
         Raises:
             ValueError: an ``exclude`` pattern that matches no condition, or a condition whose
@@ -84,8 +89,8 @@ class SweepSpec(BaseModel):
 
         out: list[Run] = []
         used: set[str] = set()
-        for method, (variant, overrides), seed in itertools.product(
-            self.methods, self.variants.items(), self.seeds
+        for seed, method, (variant, overrides) in itertools.product(
+            self.seeds, self.methods, self.variants.items()
         ):
             entry = METHODS[method]
             advised = entry.guided or entry.prepare is not None
