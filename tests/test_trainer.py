@@ -257,3 +257,66 @@ def test_evaluation_uses_the_student_alone():
     assert first == evaluate(agent, env, 2, seed=4)  # deterministic, seeded
     guided = GuidedEnv(gym.make("Pendulum-v1"), [CallableAdvisor(_swing_free_pd, name="pd")])
     assert evaluate(agent, guided, 2, seed=4) == first  # advisors never act in evaluation
+
+
+class _Countdown(gym.Env):
+    """Reward 1 at every step; terminates after ``length`` steps (``None``: never)."""
+
+    observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def __init__(self, length: int | None) -> None:
+        self.length, self.t = length, 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        return np.zeros(1, np.float32), 1.0, self.t == self.length, False, {}
+
+
+def _constant_critic(value: float) -> TD3:
+    agent = TD3(1, _Countdown.action_space, AgentConfig(hidden_sizes=(4,)))
+    last = agent.critic.q[0][-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.fill_(value)
+    return agent
+
+
+def test_the_critic_check_compares_q_with_the_discounted_returns_that_followed():
+    from advice_gym.algorithms import CriticCheck
+
+    gamma = 0.9
+    # terminated after 5 steps: every state counts, G_t = (1 - gamma^(5 - t)) / (1 - gamma)
+    check = CriticCheck(gamma)
+    evaluate(_constant_critic(2.5), _Countdown(5), episodes=2, seed=0, values=check)
+    expected = np.mean([(1 - gamma ** (5 - t)) / (1 - gamma) for t in range(5)])
+    assert check.critic == pytest.approx(2.5)
+    assert check.actual == pytest.approx(expected)
+    # cut by a time limit: only states at least `horizon` steps before the cut count
+    assert check.horizon == 44  # 0.9 ** 44 < 0.01 <= 0.9 ** 43
+    check = CriticCheck(gamma)
+    limited = gym.wrappers.TimeLimit(_Countdown(None), max_episode_steps=100)
+    evaluate(_constant_critic(7.0), limited, episodes=1, seed=0, values=check)
+    expected = np.mean([(1 - gamma ** (100 - t)) / (1 - gamma) for t in range(100 - 44)])
+    assert check.actual == pytest.approx(expected)
+    assert 9.9 < check.actual < 10.0  # close to the infinite-horizon value 1 / (1 - gamma)
+    # a cut episode shorter than the horizon says nothing
+    short = CriticCheck(gamma)
+    cut_early = gym.wrappers.TimeLimit(_Countdown(None), max_episode_steps=30)
+    evaluate(_constant_critic(7.0), cut_early, episodes=1, seed=0, values=short)
+    assert np.isnan(short.critic) and np.isnan(short.actual)
+
+
+def test_every_evaluation_logs_the_critic_beside_the_returns_it_estimates(tmp_path):
+    extra = {"agent.gamma": 0.9, "eval_every": 600, "eval_episodes": 2}
+    Trainer(_pendulum_config(tmp_path, "none", steps=1200, **extra)).run()
+    with open(tmp_path / "none" / "metrics.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 2 and all(np.isfinite(float(r["eval_value_critic"])) for r in rows)
+    # Pendulum's rewards are at most 0, and its 200 steps leave 156 counted states per episode
+    assert all(float(r["eval_value_actual"]) <= 0 for r in rows)

@@ -17,7 +17,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -29,11 +29,12 @@ from advice_gym.algorithms.common.buffer import ReplayBuffer
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
 from advice_gym.algorithms.common.config import TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
+from advice_gym.algorithms.common.networks import Critic
 from advice_gym.algorithms.methods import METHODS
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import AGENT, GuidedEnv
 
-__all__ = ["Trainer", "TrainResult", "make_env", "evaluate"]
+__all__ = ["CriticCheck", "Trainer", "TrainResult", "make_env", "evaluate"]
 
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
@@ -63,8 +64,23 @@ def _seed(*parts: int) -> int:
     return int(np.random.SeedSequence(list(parts)).generate_state(1)[0])
 
 
-def evaluate(agent: TD3, env: gym.Env[Any, Any], episodes: int, seed: int) -> list[float]:
+def evaluate(
+    agent: TD3,
+    env: gym.Env[Any, Any],
+    episodes: int,
+    seed: int,
+    *,
+    values: CriticCheck | None = None,
+) -> list[float]:
     """Returns of the student alone: deterministic ``mu(s)``, no advisors, no noise.
+
+    Args:
+        agent: the learner.
+        env: the evaluation env.
+        episodes: how many.
+        seed: episode ``i`` is reset with a seed derived from ``seed`` and ``i``.
+        values: when given, the critic's ``Q_1(s_t, a_t)`` at the visited states is compared
+            there with the discounted return actually collected from them.
 
     Examples:
         >>> import gymnasium as gym
@@ -78,13 +94,73 @@ def evaluate(agent: TD3, env: gym.Env[Any, Any], episodes: int, seed: int) -> li
     returns = []
     for episode in range(episodes):
         obs, _ = env.reset(seed=_seed(seed, episode))
-        total, done = 0.0, False
+        total, done, terminated = 0.0, False, False
+        visited: list[tuple[Any, Any, float]] = []
         while not done:
-            obs, reward, terminated, truncated, _ = env.step(agent.act(obs))
+            action = agent.act(obs)
+            next_obs, reward, terminated, truncated, _ = env.step(action)
+            if values is not None:
+                visited.append((obs, action, float(reward)))
             total += float(reward)
             done = terminated or truncated
+            obs = next_obs
+        if values is not None:
+            values.add_episode(agent, visited, terminated=bool(terminated))
         returns.append(total)
     return returns
+
+
+class CriticCheck:
+    """The critic's values at evaluated states against the discounted returns that followed.
+
+    For each state ``s_t`` of an evaluation episode, ``Q_1(s_t, a_t)`` (the student's action)
+    is set beside ``G_t = sum_k gamma^k r_(t+k)``, the return collected from ``s_t`` on. A
+    state counts when ``G_t`` is the value it estimates: the episode ended by termination, or
+    at least `horizon` steps remained before its time limit (the uncounted rest then weighs at
+    most 1% of a return). Their means, `critic` and `actual`, show whether the critic over- or
+    underestimates what the policy achieves.
+
+    Args:
+        gamma: the discount.
+
+    Examples:
+        >>> CriticCheck(0.99).horizon  # gamma ** 459 < 0.01
+        459
+    """
+
+    def __init__(self, gamma: float) -> None:
+        self.gamma = gamma
+        self.horizon = int(np.ceil(np.log(0.01) / np.log(gamma))) if 0 < gamma < 1 else 0
+        self._critic: list[float] = []
+        self._actual: list[float] = []
+
+    def add_episode(
+        self, agent: TD3, visited: Sequence[tuple[Any, Any, float]], *, terminated: bool
+    ) -> None:
+        """Score one episode's ``(obs, action, reward)`` steps."""
+        if self.gamma >= 1 and not terminated:
+            return
+        counted = len(visited) if terminated else max(0, len(visited) - self.horizon)
+        if counted == 0:
+            return
+        to_go = np.zeros(len(visited) + 1)
+        for t in range(len(visited) - 1, -1, -1):
+            to_go[t] = visited[t][2] + self.gamma * to_go[t + 1]
+        obs = agent.tensor(np.stack([np.reshape(v[0], -1) for v in visited[:counted]]))
+        actions = agent.tensor(np.stack([np.reshape(v[1], -1) for v in visited[:counted]]))
+        q = cast(Critic, agent.critic).values(obs, actions)[0].cpu().numpy()
+        self._critic += q.tolist()
+        self._actual += to_go[:counted].tolist()
+
+    @property
+    def critic(self) -> float:
+        """Mean ``Q_1`` over the counted states (``nan`` when none counted)."""
+        return float(np.mean(self._critic)) if self._critic else float("nan")
+
+    @property
+    def actual(self) -> float:
+        """Mean discounted return from the counted states (``nan`` when none counted)."""
+        return float(np.mean(self._actual)) if self._actual else float("nan")
 
 
 @dataclass
@@ -327,9 +403,9 @@ class Trainer:
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         cfg = self.config
-        returns = evaluate(
-            self.agent, self.eval_env, cfg.eval_episodes, _seed(cfg.seed, 10**6 + self.evaluations)
-        )
+        check = CriticCheck(cfg.agent.gamma)
+        seed = _seed(cfg.seed, 10**6 + self.evaluations)
+        returns = evaluate(self.agent, self.eval_env, cfg.eval_episodes, seed, values=check)
         self.evaluations += 1
         self.last_return = float(np.mean(returns))
         if self.last_return > self.best_return:
@@ -342,6 +418,8 @@ class Trainer:
             "eval_return": self.last_return,
             "eval_return_std": float(np.std(returns)),
             "steps_per_s": round(rate, 1),
+            "eval_value_critic": round(check.critic, 4),
+            "eval_value_actual": round(check.actual, 4),
         }
         row.update({key: round(value, 6) for key, value in metrics.items()})
         for name, share in zip([*self.names, "student"], window, strict=True):
