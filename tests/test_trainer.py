@@ -320,3 +320,8 @@ def test_every_evaluation_logs_the_critic_beside_the_returns_it_estimates(tmp_pa
     assert len(rows) == 2 and all(np.isfinite(float(r["eval_value_critic"])) for r in rows)
     # Pendulum's rewards are at most 0, and its 200 steps leave 156 counted states per episode
     assert all(float(r["eval_value_actual"]) <= 0 for r in rows)
+    # at gamma 0.99 no state of a 200-step episode counts: the cells stay empty
+    Trainer(_pendulum_config(tmp_path / "b", "none", steps=600, eval_every=600)).run()
+    with open(tmp_path / "b" / "none" / "metrics.csv") as handle:
+        row = next(csv.DictReader(handle))
+    assert "eval_value_critic" not in row and np.isfinite(float(row["eval_return"]))

@@ -418,9 +418,10 @@ class Trainer:
             "eval_return": self.last_return,
             "eval_return_std": float(np.std(returns)),
             "steps_per_s": round(rate, 1),
-            "eval_value_critic": round(check.critic, 4),
-            "eval_value_actual": round(check.actual, 4),
         }
+        if np.isfinite(check.actual):  # empty cells when no evaluated state counted
+            row["eval_value_critic"] = round(check.critic, 4)
+            row["eval_value_actual"] = round(check.actual, 4)
         row.update({key: round(value, 6) for key, value in metrics.items()})
         for name, share in zip([*self.names, "student"], window, strict=True):
             row[f"acted_{name}"] = round(float(share), 4)
