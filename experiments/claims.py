@@ -282,27 +282,42 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
     return rows
 
 
-def critic_values(root: Path) -> list[tuple[str, str, float, float]]:
-    """``(sweep, condition, median last q_mean, median final return)`` per condition.
+def critic_values(root: Path) -> list[tuple[str, str, float, float, float, float]]:
+    """Per condition: ``(sweep, condition, q, final return, critic, actual)``, medians over seeds.
 
-    ``q_mean`` is the critic's mean ``Q_1(s, a)`` over the last update batch: a discounted
-    value of replayed states, so its level depends on the task; compared across the methods of
-    one sweep, a method whose values are far higher for the same returns overestimates more.
+    ``q`` is the critic's mean ``Q_1(s, a)`` over the last update batch: a discounted value of
+    replayed states, so its level depends on the task; compared across the methods of one
+    sweep, a method whose values are far higher for the same returns overestimates more.
+    ``critic`` and ``actual`` are the trainer's check of the critic at the last evaluations
+    (``eval_value_critic``: its mean ``Q_1(s, mu(s))`` over the evaluated states;
+    ``eval_value_actual``: the discounted returns collected from them); ``nan`` for runs made
+    before the trainer logged them.
     """
     import csv
+
+    def median_of(values: list[float]) -> float:
+        return float(np.median(values)) if values else float("nan")
 
     rows = []
     for folder in sorted(p for p in root.iterdir() if (p / "spec.json").exists()):
         sweep = Sweep(folder)
         for label in sweep.by_label:
-            values = []
+            q_values: list[float] = []
+            checks: dict[str, list[float]] = {"eval_value_critic": [], "eval_value_actual": []}
             for metrics in sorted((folder / label).glob("seed*/metrics.csv")):
-                last = [r for r in csv.DictReader(metrics.open()) if r.get("q_mean")]
+                with metrics.open() as handle:
+                    evaluations = list(csv.DictReader(handle))
+                last = [r for r in evaluations if r.get("q_mean")]
                 if last:
-                    values.append(float(last[-1]["q_mean"]))
-            if values:
+                    q_values.append(float(last[-1]["q_mean"]))
+                for column, found in checks.items():
+                    tail = [float(r[column]) for r in evaluations if r.get(column)]
+                    if tail:
+                        found.append(float(np.mean(tail[-sweep.last :])))
+            if q_values:
                 final = float(np.median(sweep.final(label)))
-                rows.append((folder.name, label, float(np.median(values)), final))
+                critic, actual = (median_of(v) for v in checks.values())
+                rows.append((folder.name, label, float(np.median(q_values)), final, critic, actual))
     return rows
 
 
@@ -313,10 +328,14 @@ def main() -> None:
     for row in claims(root):
         print("| " + " | ".join(row) + " |")
     print()
-    print("| sweep | condition | critic's mean Q at the end | final return |")
-    print("|---|---|---|---|")
-    for sweep, label, q, final in critic_values(root):
-        print(f"| {sweep} | {label} | {q:.1f} | {final:.1f} |")
+    print(
+        "| sweep | condition | critic's mean Q at the end | final return "
+        "| Q at evaluated states | discounted return from them |"
+    )
+    print("|---|---|---|---|---|---|")
+    for sweep, label, q, final, critic, actual in critic_values(root):
+        checked = "| - | - |" if np.isnan(actual) else f"| {critic:.1f} | {actual:.1f} |"
+        print(f"| {sweep} | {label} | {q:.1f} | {final:.1f} {checked}")
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("torch")
@@ -120,6 +121,30 @@ def test_the_claims_are_judged_from_the_sweeps(tmp_path):
     assert verdicts[("C3", "weak advisor: IQM LEA-V - IQM DDPG >= 0")] == "held"
     assert verdicts[("C3", "weak advisor: IQM DDPG - IQM RPL > 0")] == "held"
     assert [v for (c, _), v in verdicts.items() if c in ("C4", "C5")] == ["not run"] * 2
+
+
+def test_the_critic_table_sets_each_critic_beside_what_it_estimates(tmp_path):
+    import importlib.util
+
+    module_spec = importlib.util.spec_from_file_location("claims", EXPERIMENTS / "claims.py")
+    claims = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(claims)
+    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", lambda run: 100.0)
+    spec = load_spec(EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml")
+    for run in spec.runs(tmp_path / "fig4-random-advisors"):
+        if run.method != "lea-v" or run.library != "random-1":
+            continue
+        # the critic rises 10 an evaluation, the actual values stay at 5 + seed
+        rows = ["step,eval_return,q_mean,eval_value_critic,eval_value_actual"]
+        rows += [f"{(i + 1) * 10000},100,{i},{10 * i},{5 + run.seed}" for i in range(15)]
+        (run.folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+    table = {row[1]: row[2:] for row in claims.critic_values(tmp_path)}
+    q, final, critic, actual = table["lea-v/random-1/default"]
+    last = spec.last_evaluations  # the mean of the last evaluations of each seed
+    assert (q, final) == (14.0, 100.0)
+    assert critic == np.mean([10 * i for i in range(15 - last, 15)])
+    assert actual == 6.0  # the median over seeds 0, 1, 2 of 5 + seed
+    assert "none/no-advice/default" not in table  # no q_mean: the fake DDPG runs logged none
 
 
 def test_the_main_job_is_a_part_of_fig5_at_cpu_scale(tmp_path):
