@@ -36,8 +36,11 @@ docs: $(VENV)/.installed
 	$(VENV)/bin/mkdocs build --strict
 
 bench: $(VENV)/.installed
-	$(PY) benchmarks/guided_env_overhead.py
 	$(PY) benchmarks/train_throughput.py
+	$(PY) benchmarks/update_variants.py
+	$(PY) benchmarks/acting_path.py
+	$(PY) benchmarks/guided_env_overhead.py
+	$(PY) benchmarks/vector_overhead.py
 
 clean:
 	rm -rf $(VENV) site .pytest_cache

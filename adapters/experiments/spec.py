@@ -47,8 +47,8 @@ class SweepSpec(BaseModel):
         ...     seeds=(0, 1),
         ... )
         >>> [run.id for run in spec.runs(Path("runs/demo"))]  # doctest: +NORMALIZE_WHITESPACE
-        ['lea-v/two-random/default/seed0', 'lea-v/two-random/default/seed1',
-         'none/no-advice/default/seed0', 'none/no-advice/default/seed1']
+        ['lea-v/two-random/default/seed0', 'none/no-advice/default/seed0',
+         'lea-v/two-random/default/seed1', 'none/no-advice/default/seed1']
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)

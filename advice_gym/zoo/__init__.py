@@ -47,7 +47,7 @@ def load_zoo(select: str = "td3-Hopper*") -> list[MLPAdvisor]:
 
     Examples:
         >>> import numpy as np
-        >>> [advisor.name for advisor in load_zoo("ddpg-Hopper*")]
+        >>> [advisor.name for advisor in load_zoo("ddpg-Hopper-[mws]*")]
         ['ddpg-Hopper-medium', 'ddpg-Hopper-strong', 'ddpg-Hopper-weak']
         >>> load_zoo("td3-HopperBigFoot")[0](np.zeros((2, 11))).shape
         (2, 3)
