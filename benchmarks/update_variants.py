@@ -37,8 +37,11 @@ import torch
 
 from advice_gym.algorithms import TD3, AgentConfig
 from advice_gym.algorithms.common.buffer import Batch, ReplayBuffer
+from advice_gym.files import user_cache_dir
 
 torch.set_num_threads(1)
+# Inductor's compiled kernels go to the user's cache folder, not to the shared temp folder
+os.environ.setdefault("TORCHINDUCTOR_CACHE_DIR", str(user_cache_dir("torchinductor")))
 
 
 def filled_buffer(rng: np.random.Generator, size: int = 10_000) -> ReplayBuffer:

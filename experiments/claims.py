@@ -151,7 +151,9 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             return
         est, low, high = interval(stat, drawn)
         result = verdict(low, high, strict=strict)
-        rows.append((claim, text, f"{est:.1f} [{low:.1f}, {high:.1f}]", result))
+        small = max(abs(est), abs(low), abs(high)) < 10  # a ratio's margin: two decimals
+        shown = _fmt(est, low, high) if small else f"{est:.1f} [{low:.1f}, {high:.1f}]"
+        rows.append((claim, text, shown, result))
 
     none = "none/no-advice/default"
     fig4 = sweeps["fig4-random-advisors"]
@@ -267,7 +269,8 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             )
             diff_row(
                 "C5",
-                f"beta={beta}: within 25% of the expert ({expert:.0f}): 0.25 - |IQM / expert - 1|",
+                f"beta={beta}: within 25% of the expert's {expert:.0f}: "
+                "0.25 - abs(IQM / expert - 1)",
                 lambda s: 0.25 - abs(iqm(s["a"]) / expert - 1.0),
                 lambda label=label: {"a": fig3.final(label)},
             )
@@ -275,7 +278,7 @@ def claims(root: Path) -> list[tuple[str, str, str, str]]:
             label = f"lea-p/expert/beta={beta}"
             diff_row(
                 "C5",
-                f"beta={beta}: like DDPG: 0.2 - |IQM LEA-P / IQM DDPG - 1|",
+                f"beta={beta}: like DDPG: 0.2 - abs(IQM LEA-P / IQM DDPG - 1)",
                 lambda s: 0.2 - abs(iqm(s["a"]) / iqm(s["b"]) - 1.0),
                 lambda label=label: {"a": fig3.final(label), "b": fig3.final(base)},
             )
