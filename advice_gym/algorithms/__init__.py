@@ -8,10 +8,11 @@ from advice_gym.algorithms.common.config import (
     TrainConfig,
     load_config,
 )
+from advice_gym.algorithms.common.critic_check import CriticCheck
 from advice_gym.algorithms.lea import LEAP, LEAV
 from advice_gym.algorithms.methods import METHODS, Method, register_method
 from advice_gym.algorithms.td3 import TD3, TrainingDivergedError
-from advice_gym.algorithms.trainer import CriticCheck, Trainer, TrainResult, evaluate, make_env
+from advice_gym.algorithms.trainer import Trainer, TrainResult, evaluate, make_env
 
 __all__ = [
     "LEAP",

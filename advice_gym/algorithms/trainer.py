@@ -17,7 +17,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -28,13 +28,13 @@ from advice_gym.advisors.native import save_actor
 from advice_gym.algorithms.common.buffer import ReplayBuffer
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
 from advice_gym.algorithms.common.config import TrainConfig
+from advice_gym.algorithms.common.critic_check import CriticCheck
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.common.networks import Critic
 from advice_gym.algorithms.methods import METHODS
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import AGENT, GuidedEnv
 
-__all__ = ["CriticCheck", "Trainer", "TrainResult", "make_env", "evaluate"]
+__all__ = ["Trainer", "TrainResult", "make_env", "evaluate"]
 
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
@@ -108,59 +108,6 @@ def evaluate(
             values.add_episode(agent, visited, terminated=bool(terminated))
         returns.append(total)
     return returns
-
-
-class CriticCheck:
-    """The critic's values at evaluated states against the discounted returns that followed.
-
-    For each state ``s_t`` of an evaluation episode, ``Q_1(s_t, a_t)`` (the student's action)
-    is set beside ``G_t = sum_k gamma^k r_(t+k)``, the return collected from ``s_t`` on. A
-    state counts when ``G_t`` is the value it estimates: the episode ended by termination, or
-    at least `horizon` steps remained before its time limit (the uncounted rest then weighs at
-    most 1% of a return). Their means, `critic` and `actual`, show whether the critic over- or
-    underestimates what the policy achieves.
-
-    Args:
-        gamma: the discount.
-
-    Examples:
-        >>> CriticCheck(0.99).horizon  # gamma ** 459 < 0.01
-        459
-    """
-
-    def __init__(self, gamma: float) -> None:
-        self.gamma = gamma
-        self.horizon = int(np.ceil(np.log(0.01) / np.log(gamma))) if 0 < gamma < 1 else 0
-        self._critic: list[float] = []
-        self._actual: list[float] = []
-
-    def add_episode(
-        self, agent: TD3, visited: Sequence[tuple[Any, Any, float]], *, terminated: bool
-    ) -> None:
-        """Score one episode's ``(obs, action, reward)`` steps."""
-        if self.gamma >= 1 and not terminated:
-            return
-        counted = len(visited) if terminated else max(0, len(visited) - self.horizon)
-        if counted == 0:
-            return
-        to_go = np.zeros(len(visited) + 1)
-        for t in range(len(visited) - 1, -1, -1):
-            to_go[t] = visited[t][2] + self.gamma * to_go[t + 1]
-        obs = agent.tensor(np.stack([np.reshape(v[0], -1) for v in visited[:counted]]))
-        actions = agent.tensor(np.stack([np.reshape(v[1], -1) for v in visited[:counted]]))
-        q = cast(Critic, agent.critic).values(obs, actions)[0].cpu().numpy()
-        self._critic += q.tolist()
-        self._actual += to_go[:counted].tolist()
-
-    @property
-    def critic(self) -> float:
-        """Mean ``Q_1`` over the counted states (``nan`` when none counted)."""
-        return float(np.mean(self._critic)) if self._critic else float("nan")
-
-    @property
-    def actual(self) -> float:
-        """Mean discounted return from the counted states (``nan`` when none counted)."""
-        return float(np.mean(self._actual)) if self._actual else float("nan")
 
 
 @dataclass
