@@ -105,7 +105,10 @@ class TD3:
     def act(self, obs: NDArray[Any], rng: np.random.Generator | None = None) -> NDArray[np.float32]:
         """``mu(s)``, plus Gaussian exploration noise when ``rng`` is given, clipped."""
         actor = cast(Actor, self.actor)  # a composed policy overrides this method
-        action = actor.act(self.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        return self.explore(actor.act(self.tensor(obs).reshape(1, -1))[0].cpu().numpy(), rng)
+
+    def explore(self, action: NDArray[Any], rng: np.random.Generator | None) -> NDArray[np.float32]:
+        """``action`` plus Gaussian exploration noise when ``rng`` is given, clipped."""
         if rng is not None and self.config.exploration_noise > 0:
             noise = rng.normal(0.0, self.config.exploration_noise, self.act_size)
             action = action + noise.astype(np.float32) * (self.high - self.low) / 2

@@ -110,6 +110,16 @@ def evaluate(
     return returns
 
 
+@dataclass(frozen=True)
+class _Transition:
+    """What one env step returned, as the loop needs it."""
+
+    next_obs: Any
+    next_info: dict[str, Any]
+    terminated: bool
+    truncated: bool
+
+
 @dataclass
 class TrainResult:
     """What a run produced."""
@@ -199,6 +209,7 @@ class Trainer:
         self.next_checkpoint = config.checkpoint_every
         self.window = np.zeros(k + 1, dtype=np.int64)  # who acted since the last evaluation
         self.rows: list[dict[str, Any]] = []
+        self.metrics: dict[str, float] = {}  # the latest update's losses
         self.last_return = float("nan")
         self.best_return = -float("inf")
         self.elapsed_before = 0.0  # wall seconds of the earlier sittings of a resumed run
@@ -281,60 +292,87 @@ class Trainer:
         return self.elapsed_before + time.perf_counter() - self._sitting_start
 
     def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> None:
-        cfg, agent_cfg = self.config, self.config.agent
-        obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
-        started, started_step = time.perf_counter(), self.step
-        metrics: dict[str, float] = {}
-        while self.step < cfg.total_steps and not self._episodes_done():
+        agent_cfg = self.config.agent
+        obs, info = self._start()
+        while not self._finished():
             if stop_after is not None and self.step >= stop_after:
                 return
-            action = self._choose(obs, info)
-            next_obs, reward, terminated, truncated, next_info = self.env.step(action)
-            executed = next_info.get("executed_action", action)
-            acted = int(next_info.get("acted_by", AGENT))
-            self.window[acted] += 1  # AGENT (-1) is the last slot: the student
-            self.buffer.add(
-                obs,
-                executed,
-                float(reward),
-                next_obs,
-                bool(terminated),
-                advice=(info["advice"], info["advice_valid"]) if self.stores_advice else None,
-                next_advice=(next_info["advice"], next_info["advice_valid"])
-                if self.stores_next_advice
-                else None,
-            )
-            self.step += 1
-            if (
-                self.step > agent_cfg.warmup_steps
-                and len(self.buffer) >= agent_cfg.batch_size
-                and self.step % agent_cfg.train_freq == 0
-            ):
+            transition = self._transition(obs, info, self._choose(obs, info))
+            if self._update_due():
                 for _ in range(agent_cfg.gradient_steps):
-                    metrics = self.agent.update(self.buffer.sample(agent_cfg.batch_size, self.rng))
-            obs, info = next_obs, next_info
-            if self.step in cfg.snapshot_steps:
-                self._save_student(
-                    self.out_dir / f"student_step{self.step}.safetensors", measured=False
-                )
-            evaluated = self.step % cfg.eval_every == 0 or self.step == cfg.total_steps
-            if evaluated:
-                self._evaluate(logger, metrics, _rate(self.step - started_step, started))
-            if terminated or truncated:
-                self.episode += 1
-                if self._episodes_done() and not evaluated:  # the run's last evaluation
-                    self._evaluate(logger, metrics, _rate(self.step - started_step, started))
-                if self.episode in cfg.snapshot_episodes:
-                    path = self.out_dir / f"student_episode{self.episode}.safetensors"
-                    self._save_student(path, measured=False)
-                if self.step >= self.next_checkpoint:
-                    self.next_checkpoint = self.step + cfg.checkpoint_every
-                    save_checkpoint(self.checkpoint_path, self._state())
-                obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
-            if self.step % 100 == 0 or self.step == cfg.total_steps:
-                progress.update(self.step - progress.n)
-                rate = _rate(self.step - started_step, started)
-                progress.set_postfix(steps_per_s=f"{rate:.0f}", eval=f"{self.last_return:.1f}")
+                    self.metrics = self.agent.update(
+                        self.buffer.sample(agent_cfg.batch_size, self.rng)
+                    )
+            obs, info = self._after_step(transition, logger, progress)
+        self._save_checkpoint()
+
+    def _start(self) -> tuple[Any, dict[str, Any]]:
+        """Reset the env for the current episode, and the clock of the steps/s column."""
+        self._rate_since, self._rate_step = time.perf_counter(), self.step
+        self.metrics = {}
+        return self.env.reset(seed=_seed(self.config.seed, self.episode))
+
+    def _finished(self) -> bool:
+        return self.step >= self.config.total_steps or self._episodes_done()
+
+    def _transition(self, obs: Any, info: dict[str, Any], action: np.ndarray) -> _Transition:
+        """Step the env with ``action`` and store what happened."""
+        next_obs, reward, terminated, truncated, next_info = self.env.step(action)
+        executed = next_info.get("executed_action", action)
+        acted = int(next_info.get("acted_by", AGENT))
+        self.window[acted] += 1  # AGENT (-1) is the last slot: the student
+        self.buffer.add(
+            obs,
+            executed,
+            float(reward),
+            next_obs,
+            bool(terminated),
+            advice=(info["advice"], info["advice_valid"]) if self.stores_advice else None,
+            next_advice=(next_info["advice"], next_info["advice_valid"])
+            if self.stores_next_advice
+            else None,
+        )
+        self.step += 1
+        return _Transition(next_obs, next_info, bool(terminated), bool(truncated))
+
+    def _update_due(self) -> bool:
+        agent_cfg = self.config.agent
+        return (
+            self.step > agent_cfg.warmup_steps
+            and len(self.buffer) >= agent_cfg.batch_size
+            and self.step % agent_cfg.train_freq == 0
+        )
+
+    def _after_step(
+        self, transition: _Transition, logger: MetricsLogger, progress: Any
+    ) -> tuple[Any, dict[str, Any]]:
+        """Snapshots, evaluations, the end of an episode and checkpoints; the next obs."""
+        cfg = self.config
+        obs, info = transition.next_obs, transition.next_info
+        if self.step in cfg.snapshot_steps:
+            path = self.out_dir / f"student_step{self.step}.safetensors"
+            self._save_student(path, measured=False)
+        rate = _rate(self.step - self._rate_step, self._rate_since)
+        evaluated = self.step % cfg.eval_every == 0 or self.step == cfg.total_steps
+        if evaluated:
+            self._evaluate(logger, self.metrics, rate)
+        if transition.terminated or transition.truncated:
+            self.episode += 1
+            if self._episodes_done() and not evaluated:  # the run's last evaluation
+                self._evaluate(logger, self.metrics, rate)
+            if self.episode in cfg.snapshot_episodes:
+                path = self.out_dir / f"student_episode{self.episode}.safetensors"
+                self._save_student(path, measured=False)
+            if self.step >= self.next_checkpoint:
+                self.next_checkpoint = self.step + cfg.checkpoint_every
+                self._save_checkpoint()
+            obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
+        if self.step % 100 == 0 or self.step == cfg.total_steps:
+            progress.update(self.step - progress.n)
+            progress.set_postfix(steps_per_s=f"{rate:.0f}", eval=f"{self.last_return:.1f}")
+        return obs, info
+
+    def _save_checkpoint(self) -> None:
         save_checkpoint(self.checkpoint_path, self._state())
 
     def _choose(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
@@ -346,6 +384,10 @@ class Trainer:
             return np.zeros(space.shape, np.float32)  # the wrapper executes the advisor's action
         if agent_cfg.epsilon > 0 and self.rng.random() < agent_cfg.epsilon:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
+        return self._policy_action(obs, info)
+
+    def _policy_action(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """The method's acting rule (a hook for a driver that computes it for many runs)."""
         return self.method.act(self.agent, obs, info, self.guided, self.rng, self.config.advice)
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:

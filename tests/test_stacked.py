@@ -1,0 +1,187 @@
+"""Seeds trained in one process: the stacked update against separate ones, and the driver."""
+
+from __future__ import annotations
+
+import copy
+import csv
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from advice_gym.algorithms import TD3, Trainer, load_config  # noqa: E402
+from advice_gym.algorithms.common.buffer import Batch  # noqa: E402
+from advice_gym.algorithms.common.checkpoint import load_checkpoint  # noqa: E402
+from advice_gym.algorithms.common.config import AgentConfig  # noqa: E402
+from advice_gym.algorithms.stacked import StackedTD3  # noqa: E402
+from advice_gym.algorithms.stacked_trainer import StackedTrainer, stackable  # noqa: E402
+
+HOPPER_OBS, HOPPER_SPACE = 11, gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+
+def _batch(rng: np.random.Generator, size: int = 64) -> Batch:
+    return Batch(
+        rng.normal(size=(size, HOPPER_OBS)).astype(np.float32),
+        rng.uniform(-1, 1, (size, 3)).astype(np.float32),
+        rng.normal(size=size).astype(np.float32),
+        rng.normal(size=(size, HOPPER_OBS)).astype(np.float32),
+        (rng.random(size) < 0.1).astype(np.float32),
+        None,
+        None,
+        None,
+        None,
+    )
+
+
+def _learners(config: AgentConfig, seeds: int) -> tuple[list[TD3], list[torch.Generator]]:
+    agents, generators = [], []
+    for seed in range(seeds):
+        torch.manual_seed(seed)
+        agents.append(TD3(HOPPER_OBS, HOPPER_SPACE, config))
+        generators.append(torch.Generator().manual_seed(100 + seed))
+    return agents, generators
+
+
+def _weights(agent: TD3) -> torch.Tensor:
+    nets = [agent.actor, agent.critic, agent.actor_target, agent.critic_target]
+    return torch.cat([p.detach().reshape(-1) for net in nets for p in net.parameters()])
+
+
+@pytest.mark.parametrize("algorithm", ["ddpg", "td3"])
+@pytest.mark.parametrize("max_grad_norm", [None, 0.5])
+def test_a_stacked_update_is_each_seed_updated_alone(algorithm, max_grad_norm):
+    config = AgentConfig(algorithm=algorithm, hidden_sizes=(32, 32), max_grad_norm=max_grad_norm)
+    agents, generators = _learners(config, 3)
+    alone = [copy.deepcopy(a) for a in agents]
+    streams = [torch.Generator().set_state(g.get_state()) for g in generators]
+    stack = StackedTD3(agents, generators)
+    rng = np.random.default_rng(0)
+    batches = [[_batch(rng) for _ in range(3)] for _ in range(12)]
+    for step in batches:
+        stacked_metrics = stack.update(step)
+    for seed, agent in enumerate(alone):
+        for step in batches:
+            torch.set_rng_state(streams[seed].get_state())  # the seed's target-noise stream
+            metrics = agent.update(step[seed])
+            streams[seed].set_state(torch.get_rng_state())
+        assert stacked_metrics[seed].keys() == metrics.keys()
+        for name, value in metrics.items():
+            assert stacked_metrics[seed][name] == pytest.approx(value, rel=1e-4, abs=1e-6)
+        probe = copy.deepcopy(agent)
+        stack.copy_into(seed, probe)
+        torch.testing.assert_close(_weights(probe), _weights(agent), rtol=0, atol=1e-5)
+        assert probe.updates == agent.updates == 12
+
+
+def test_a_seed_copied_out_of_the_stack_continues_as_the_stack_would():
+    config = AgentConfig(algorithm="td3", hidden_sizes=(32,))
+    agents, generators = _learners(config, 2)
+    stack = StackedTD3(agents, generators)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        stack.update([_batch(rng), _batch(rng)])
+    out = copy.deepcopy(agents[1])
+    stack.copy_into(1, out)  # networks, targets, Adam's moments and step count
+    assert out.critic_optimizer.state, "Adam's state travels with the seed"
+    later = [_batch(rng), _batch(rng)]
+    torch.set_rng_state(generators[1].get_state())
+    stack.update(later)
+    out.update(later[1])
+    check = copy.deepcopy(out)
+    stack.copy_into(1, check)
+    torch.testing.assert_close(_weights(out), _weights(check), rtol=0, atol=1e-6)
+    rebuilt = StackedTD3([out], [torch.Generator()])  # and back into a stack of its own
+    assert rebuilt.critic_optimizer.state[rebuilt.critic.weights[0]]["exp_avg"].abs().sum() > 0
+
+
+def _pendulum(tmp_path, seed: int, name: str, steps: int, **extra):
+    overrides = {
+        "env_id": "Pendulum-v1",
+        "advice.method": "none",
+        "seed": seed,
+        "total_steps": steps,
+        "eval_every": steps,
+        "eval_episodes": 5,
+        "checkpoint_every": 500,
+        "out_dir": str(tmp_path / f"{name}{seed}"),
+        "progress": False,
+        "tensorboard": False,
+        "agent.hidden_sizes": [64, 64],
+        "agent.batch_size": 64,
+        "agent.warmup_steps": 500,
+        "agent.actor_lr": 1e-3,
+        "agent.critic_lr": 1e-3,
+    }
+    overrides.update(extra)
+    return load_config(overrides=overrides)
+
+
+def test_stacked_seeds_act_as_their_single_runs_until_rounding_parts_them(tmp_path):
+    stacked = StackedTrainer([_pendulum(tmp_path, s, "stacked", 560) for s in (0, 1)])
+    stacked.run()
+    for seed in (0, 1):
+        alone = Trainer(_pendulum(tmp_path, seed, "alone", 560))
+        alone.run()
+        ours, theirs = stacked.seeds[seed].buffer, alone.buffer
+        # the warm-up's random actions and the first noisy policy actions use the same draws
+        np.testing.assert_array_equal(ours.actions[:500], theirs.actions[:500])
+        np.testing.assert_allclose(ours.actions[500:560], theirs.actions[500:560], atol=1e-4)
+        assert not np.allclose(ours.actions[500:560], 0.0)
+        rows = list(csv.DictReader((tmp_path / f"stacked{seed}" / "metrics.csv").open()))
+        assert [int(r["step"]) for r in rows] == [560]
+        assert (tmp_path / f"stacked{seed}" / "student.safetensors").exists()
+
+
+def test_stacked_seeds_learn_pendulum(tmp_path):
+    results = StackedTrainer([_pendulum(tmp_path, s, "stacked", 5000) for s in (0, 1)]).run()
+    for result in results:
+        assert result.final_return > -400.0  # a random policy scores about -1200
+
+
+def test_a_stack_stopped_at_different_steps_continues_each_seed_alone(tmp_path):
+    configs = [_pendulum(tmp_path, s, "run", 1500) for s in (0, 1)]
+    for seed, stop in ((0, 700), (1, 1300)):  # "crashes" after checkpoints at 600 and 1200
+        Trainer(configs[seed]).run(stop_after_steps=stop)
+    saved = [
+        load_checkpoint(Path(c.out_dir) / "checkpoint.pt")["counters"]["step"] for c in configs
+    ]
+    results = StackedTrainer(configs).run()
+    for seed, result in enumerate(results):
+        uninterrupted = Trainer(_pendulum(tmp_path, seed, "whole", 1500)).run()
+        assert result.steps == 1500
+        assert result.final_return == uninterrupted.final_return
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"advice.method": "lea-v"}, "acts through a GuidedEnv"),
+        ({"agent.batch_size": 32}, "may differ only in seed and out_dir"),
+        ({"out_dir": "same"}, "one out_dir each"),
+        ({"max_episodes": 10}, "lockstep"),
+    ],
+)
+def test_what_cannot_be_stacked_is_refused(tmp_path, change, message):
+    first = _pendulum(tmp_path, 0, "a", 1000)
+    second = _pendulum(tmp_path, 1, "b", 1000)
+    if "out_dir" in change:
+        first = first.model_copy(update={"out_dir": tmp_path / "same"})
+        second = second.model_copy(update={"out_dir": tmp_path / "same"})
+    elif "advice.method" in change or "max_episodes" in change:
+        first = _pendulum(tmp_path, 0, "a", 1000, **change)
+        second = _pendulum(tmp_path, 1, "b", 1000, **change)
+    else:
+        second = _pendulum(tmp_path, 1, "b", 1000, **change)
+    with pytest.raises(ValueError, match=message):
+        StackedTrainer([first, second])
+
+
+def test_stackable_names_the_methods_that_can():
+    finetune = {"advice.method": "finetune", "advice.finetune_from": "expert"}
+    assert stackable(load_config(overrides=finetune)) is None
+    assert "'none' and 'finetune'" in (
+        stackable(load_config(overrides={"advice.method": "rpl"})) or ""
+    )
