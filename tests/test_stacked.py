@@ -148,6 +148,7 @@ def test_a_stack_stopped_at_different_steps_continues_each_seed_alone(tmp_path):
     saved = [
         load_checkpoint(Path(c.out_dir) / "checkpoint.pt")["counters"]["step"] for c in configs
     ]
+    assert saved == [600, 1200]
     results = StackedTrainer(configs).run()
     for seed, result in enumerate(results):
         uninterrupted = Trainer(_pendulum(tmp_path, seed, "whole", 1500)).run()
