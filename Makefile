@@ -41,6 +41,7 @@ bench: $(VENV)/.installed
 	$(PY) benchmarks/acting_path.py
 	$(PY) benchmarks/guided_env_overhead.py
 	$(PY) benchmarks/vector_overhead.py
+	$(PY) benchmarks/stacked_seeds.py
 
 clean:
 	rm -rf $(VENV) site .pytest_cache

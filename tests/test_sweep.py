@@ -189,3 +189,35 @@ def test_a_baseline_run_in_one_variant_serves_every_variant(tmp_path):
         ratio, improvement = rows[label][5], rows[label][6]
         assert ratio == "-"  # Pendulum's returns are negative: a ratio would read backwards
         assert 0.0 <= float(improvement.split()[0]) <= 1.0
+
+
+def test_stacked_seeds_in_a_sweep_train_the_seeds_of_a_condition_together(tmp_path):
+    from adapters.experiments.runner import stacks
+    from advice_gym.algorithms import load_config
+    from advice_gym.algorithms.stacked_trainer import StackedTrainer
+
+    spec = load_spec(_spec(tmp_path))
+    root = tmp_path / "sweep"
+    jobs = stacks(spec.runs(root), spec.base, seeds_per_stack=2)
+    assert [[r.id for r in job] for job in jobs] == [
+        ["none/no-advice/default/seed0", "none/no-advice/default/seed1"],
+        ["lea-v/random-2/default/seed0"],  # LEA-V acts through a GuidedEnv: alone
+        ["lea-v/random-2/default/seed1"],
+    ]
+    args = ["sweep", str(_spec(tmp_path)), "--out", str(root), "--jobs", "1", "--quiet"]
+    assert main([*args, "--stack-seeds", "2"]) == 0
+    summary = json.loads((root / "none/no-advice/default/seed0/done.json").read_text())
+    assert summary["stacked_with"] == ["none/no-advice/default/seed1"]
+    assert "stacked_with" not in json.loads(
+        (root / "lea-v/random-2/default/seed0/done.json").read_text()
+    )
+    # the stacked runs are those a StackedTrainer makes of the same configurations
+    none_runs = jobs[0]
+    configs = [
+        load_config(overrides={**r.config_overrides(spec.base), "out_dir": str(tmp_path / r.id)})
+        for r in none_runs
+    ]
+    StackedTrainer(configs).run()
+    for r in none_runs:
+        assert _metrics(r.folder) == _metrics(tmp_path / r.id)
+    assert main([*args, "--stack-seeds", "0"]) == 2  # a user error, in one line

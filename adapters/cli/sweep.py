@@ -25,6 +25,14 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         "--backend", choices=["local", "ray"], default="local", help="where the runs run"
     )
     parser.add_argument("--address", help="ray: the address of an existing cluster")
+    parser.add_argument(
+        "--stack-seeds",
+        type=int,
+        default=1,
+        metavar="S",
+        help="train up to S seeds of a condition in one process, their networks stacked "
+        "(methods without advice: none, finetune)",
+    )
     parser.add_argument("--dry-run", action="store_true", help="list the runs, run nothing")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
@@ -39,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
     root = args.out or Path("runs") / spec.name
     if args.jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.stack_seeds < 1:
+        raise ValueError(f"--stack-seeds must be at least 1, got {args.stack_seeds}")
     if args.dry_run:
         for r in spec.runs(root):
             print(r.id)
@@ -51,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         backend=args.backend,
         address=args.address,
+        seeds_per_stack=args.stack_seeds,
     )
     failed = [o for o in outcomes if o.status == "failed"]
     done = sum(o.status == "done" for o in outcomes)

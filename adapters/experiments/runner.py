@@ -16,6 +16,7 @@ import os
 import socket
 import time
 import traceback
+from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -26,7 +27,7 @@ from typing import Any
 from adapters._optional import require
 from adapters.experiments.spec import Run, SweepSpec
 
-__all__ = ["RunOutcome", "run_one", "run_sweep"]
+__all__ = ["RunOutcome", "run_one", "run_stack", "run_sweep", "stacks"]
 
 DONE = "done.json"
 LOCK = "running.json"
@@ -45,17 +46,7 @@ class RunOutcome:
 
 def run_one(run: Run, base: dict[str, Any], threads: int = 1) -> RunOutcome:
     """Train one run to its end (resuming from its checkpoint); never raises."""
-    if (run.folder / DONE).exists():
-        return RunOutcome(run.id, "skipped")
-    holder = _claim(run.folder / LOCK)
-    if holder is not None:
-        return RunOutcome(run.id, "busy", holder)
-    try:
-        if (run.folder / DONE).exists():  # finished by its holder since the first look
-            return RunOutcome(run.id, "skipped")
-        return _train(run, base, threads)
-    finally:
-        (run.folder / LOCK).unlink(missing_ok=True)
+    return run_stack([run], base, threads)[0]
 
 
 def _claim(lock: Path) -> str | None:
@@ -96,38 +87,102 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _train(run: Run, base: dict[str, Any], threads: int) -> RunOutcome:
-    """`run_one` once the run's lock is held."""
+def run_stack(runs: Sequence[Run], base: dict[str, Any], threads: int = 1) -> list[RunOutcome]:
+    """Train ``runs`` to their end: one alone, or the seeds of one condition together in this
+    process, their learners stacked (`StackedTrainer`). Runs done before, or held by another
+    process, are left out. Never raises: a failure fails every run of the stack."""
+    outcomes: list[RunOutcome] = []
+    held: list[Run] = []
+    for run in runs:
+        if (run.folder / DONE).exists():
+            outcomes.append(RunOutcome(run.id, "skipped"))
+            continue
+        holder = _claim(run.folder / LOCK)
+        if holder is not None:
+            outcomes.append(RunOutcome(run.id, "busy", holder))
+        elif (run.folder / DONE).exists():  # finished by its holder since the first look
+            (run.folder / LOCK).unlink(missing_ok=True)
+            outcomes.append(RunOutcome(run.id, "skipped"))
+        else:
+            held.append(run)
+    try:
+        if held:
+            outcomes += _train(held, base, threads)
+    finally:
+        for run in held:
+            (run.folder / LOCK).unlink(missing_ok=True)
+    return outcomes
+
+
+def _train(runs: Sequence[Run], base: dict[str, Any], threads: int) -> list[RunOutcome]:
+    """Train ``runs`` (one, or the seeds of one condition, stacked) once their locks are
+    held; a failure is written to each run's ``error.log``."""
     try:
         import torch
 
         from adapters.formats import library_for_config
         from adapters.source_tasks import make_task
         from advice_gym.algorithms import Trainer, load_config
+        from advice_gym.algorithms.stacked_trainer import StackedTrainer
 
         torch.set_num_threads(threads)
-        config = load_config(overrides={**run.config_overrides(base), "threads": threads})
-        run.folder.mkdir(parents=True, exist_ok=True)
-        (run.folder / "config.json").write_text(
-            json.dumps(config.model_dump(mode="json"), indent=2) + "\n"
-        )
-        advisors = library_for_config(config)
-        factory = partial(make_task, config.env_id, **config.env_kwargs)
-        result = Trainer(config, advisors, env_factory=factory).run()
-        summary = {
-            "run": run.id,
-            "steps": result.steps,
-            "final_return": result.final_return,
-            "train_seconds": result.train_seconds,
-        }
-        (run.folder / DONE).write_text(json.dumps(summary, indent=2) + "\n")
-        return RunOutcome(run.id, "done")
+        configs = [
+            load_config(overrides={**run.config_overrides(base), "threads": threads})
+            for run in runs
+        ]
+        for run, config in zip(runs, configs, strict=True):
+            run.folder.mkdir(parents=True, exist_ok=True)
+            (run.folder / "config.json").write_text(
+                json.dumps(config.model_dump(mode="json"), indent=2) + "\n"
+            )
+        advisors = library_for_config(configs[0])
+        factory = partial(make_task, configs[0].env_id, **configs[0].env_kwargs)
+        if len(runs) == 1:
+            results = [Trainer(configs[0], advisors, env_factory=factory).run()]
+        else:
+            results = StackedTrainer(configs, advisors, env_factory=factory).run()
+        for run, result in zip(runs, results, strict=True):
+            summary: dict[str, Any] = {
+                "run": run.id,
+                "steps": result.steps,
+                "final_return": result.final_return,
+                "train_seconds": result.train_seconds,
+            }
+            if len(runs) > 1:
+                summary["stacked_with"] = [r.id for r in runs if r is not run]
+            (run.folder / DONE).write_text(json.dumps(summary, indent=2) + "\n")
+        return [RunOutcome(run.id, "done") for run in runs]
     except Exception as exc:  # a failing run is reported, the sweep goes on
-        run.folder.mkdir(parents=True, exist_ok=True)
-        log = run.folder / "error.log"
-        log.write_text(traceback.format_exc())
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-        return RunOutcome(run.id, "failed", f"{type(exc).__name__}: {first}", log)
+        outcomes = []
+        for run in runs:
+            run.folder.mkdir(parents=True, exist_ok=True)
+            log = run.folder / "error.log"
+            log.write_text(traceback.format_exc())
+            outcomes.append(RunOutcome(run.id, "failed", f"{type(exc).__name__}: {first}", log))
+        return outcomes
+
+
+def stacks(runs: Sequence[Run], base: dict[str, Any], seeds_per_stack: int) -> list[list[Run]]:
+    """``runs`` as jobs: the seeds of a condition whose method can be stacked (see
+    `stackable`) in groups of up to ``seeds_per_stack``, every other run alone; in the order
+    of each job's first run."""
+    from advice_gym.algorithms import load_config
+    from advice_gym.algorithms.stacked_trainer import stackable
+
+    jobs: list[list[Run]] = []
+    open_job: dict[tuple[str, str, str], list[Run]] = {}
+    for run in runs:
+        job = open_job.get(run.condition)
+        if job is not None and len(job) < seeds_per_stack:
+            job.append(run)
+            continue
+        jobs.append([run])
+        if seeds_per_stack > 1:
+            config = load_config(overrides=run.config_overrides(base))
+            if stackable(config) is None:
+                open_job[run.condition] = jobs[-1]
+    return jobs
 
 
 def run_sweep(
@@ -138,6 +193,7 @@ def run_sweep(
     progress: bool = True,
     backend: str = "local",
     address: str | None = None,
+    seeds_per_stack: int = 1,
 ) -> list[RunOutcome]:
     """Run every run of ``spec`` under ``root``, each with one torch thread.
 
@@ -149,6 +205,8 @@ def run_sweep(
         progress: show one progress line.
         backend: ``local`` (a pool of processes) or ``ray`` (one Ray task of one CPU per run).
         address: ``ray``: the address of an existing cluster (default: start a local one).
+        seeds_per_stack: train up to this many seeds of a condition in one process, stacked
+            (methods without advice only; see `stacks`).
 
     Returns:
         One outcome per run, in the spec's order.
@@ -177,27 +235,36 @@ def run_sweep(
             eta=f"{per_run * remaining / max(1, parallel) / 60:.0f}min",
         )
 
+    jobs_to_run = stacks(pending, spec.base, seeds_per_stack)
     if backend == "ray":
-        _run_on_ray(pending, spec.base, address, record)
-    elif jobs <= 1:  # in this process, one run after the other
-        for i, r in enumerate(pending):
-            record(run_one(r, spec.base), len(pending) - i - 1, 1)
+        _run_on_ray(jobs_to_run, spec.base, address, record)
+    elif jobs <= 1:  # in this process, one job after the other
+        left = len(pending)
+        for job in jobs_to_run:
+            for outcome in run_stack(job, spec.base):
+                left -= 1
+                record(outcome, left, 1)
     else:
-        _run_in_pool(pending, spec.base, jobs, record)
+        _run_in_pool(jobs_to_run, spec.base, jobs, record)
     bar.close()
     return [outcomes[r.id] for r in runs]
 
 
-def _run_in_pool(pending: list[Run], base: dict[str, Any], jobs: int, record: Any) -> None:
-    """Each run in one of ``jobs`` fresh processes; the outcomes as they come."""
+def _run_in_pool(
+    jobs_to_run: list[list[Run]], base: dict[str, Any], jobs: int, record: Any
+) -> None:
+    """Each job in one of ``jobs`` fresh processes; the outcomes as they come."""
     context = multiprocessing.get_context("spawn")
+    left = sum(len(job) for job in jobs_to_run)
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-        futures: set[Future[RunOutcome]] = {pool.submit(run_one, r, base) for r in pending}
+        futures: set[Future[list[RunOutcome]]] = {
+            pool.submit(run_stack, job, base) for job in jobs_to_run
+        }
         while futures:
             finished, futures = wait(futures, return_when=FIRST_COMPLETED)
             for future in finished:
                 try:
-                    outcome = future.result()
+                    outcomes = future.result()
                 except BrokenProcessPool:
                     raise RuntimeError(
                         "a sweep worker process died before its run could report (killed, out "
@@ -205,20 +272,27 @@ def _run_in_pool(pending: list[Run], base: dict[str, Any], jobs: int, record: An
                         "`if __name__ == '__main__':` block, which every worker re-imports); "
                         "the finished runs are kept: run the sweep again to go on"
                     ) from None
-                record(outcome, len(futures), jobs)
+                for outcome in outcomes:
+                    left -= 1
+                    record(outcome, left, jobs)
 
 
-def _run_on_ray(pending: list[Run], base: dict[str, Any], address: str | None, record: Any) -> None:
-    """Each run as a Ray task of one CPU; the outcomes as they come."""
+def _run_on_ray(
+    jobs_to_run: list[list[Run]], base: dict[str, Any], address: str | None, record: Any
+) -> None:
+    """Each job as a Ray task of one CPU; the outcomes as they come."""
     ray = require("ray", "ray", "The Ray backend of advice-gym sweep")
     if not ray.is_initialized():
         ray.init(address=address, include_dashboard=False, logging_level="ERROR")
     cpus = int(ray.cluster_resources().get("CPU", 1))
-    task = ray.remote(num_cpus=1)(run_one)
-    refs = [task.remote(r, base) for r in pending]
+    task = ray.remote(num_cpus=1)(run_stack)
+    refs = [task.remote(job, base) for job in jobs_to_run]
+    left = sum(len(job) for job in jobs_to_run)
     while refs:
         finished, refs = ray.wait(refs, num_returns=1)
-        record(ray.get(finished[0]), len(refs), cpus)
+        for outcome in ray.get(finished[0]):
+            left -= 1
+            record(outcome, left, cpus)
 
 
 def _bar(total: int, enabled: bool) -> Any:
