@@ -11,6 +11,8 @@ from advice_gym.algorithms.common.config import (
 from advice_gym.algorithms.common.critic_check import CriticCheck
 from advice_gym.algorithms.lea import LEAP, LEAV
 from advice_gym.algorithms.methods import METHODS, Method, register_method
+from advice_gym.algorithms.stacked import StackedTD3
+from advice_gym.algorithms.stacked_trainer import StackedTrainer, stackable
 from advice_gym.algorithms.td3 import TD3, TrainingDivergedError
 from advice_gym.algorithms.trainer import Trainer, TrainResult, evaluate, make_env
 
@@ -19,6 +21,8 @@ __all__ = [
     "LEAV",
     "METHODS",
     "Method",
+    "StackedTD3",
+    "StackedTrainer",
     "TD3",
     "AdviceConfig",
     "AdvisorSpec",
@@ -33,4 +37,5 @@ __all__ = [
     "load_config",
     "make_env",
     "register_method",
+    "stackable",
 ]
