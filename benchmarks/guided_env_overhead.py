@@ -5,7 +5,11 @@ The configurations are run round-robin for several rounds and the median per con
 is reported, so that drifts of the machine hit all of them alike. Ratios are to the bare env
 of the same run.
 
-Usage: ``python benchmarks/guided_env_overhead.py [--steps 20000] [--rounds 5]``
+``--breakdown`` prints, instead, where the advice's cost goes: the 3 MLPs' stacked product
+with its weights in cache and after a pass over 8 MB of other memory (as a physics step
+leaves the cache), the advisor library's call around it, and the random advisor alone.
+
+Usage: ``python benchmarks/guided_env_overhead.py [--steps 20000] [--rounds 5] [--breakdown]``
 """
 
 from __future__ import annotations
@@ -139,11 +143,61 @@ def time_steps(env: gym.Env, actions: np.ndarray) -> float:
     return time.perf_counter() - start
 
 
+def breakdown(calls: int = 3000) -> None:
+    """Microseconds per call of the parts of the advice, hot and with a cold cache."""
+    from advice_gym.advisors.library import AdvisorLibrary
+    from advice_gym.advisors.mlp import MLPStack
+    from advice_gym.advisors.random import RandomAdvisor
+
+    def per_call(work: Callable[[], object], n: int = calls) -> float:
+        for _ in range(100):
+            work()
+        start = time.perf_counter()
+        for _ in range(n):
+            work()
+        return 1e6 * (time.perf_counter() - start) / n
+
+    env = gym.make("Hopper-v5")
+    mlps = [mlp_advisor(f"m{i}", seed=i) for i in range(3)]
+    space = cast(gym.spaces.Box, env.action_space)
+    stack, library = MLPStack(mlps), AdvisorLibrary(mlps, space)
+    obs = np.random.default_rng(0).normal(size=(1, 11)).astype(np.float32)
+    other = np.random.default_rng(1).random(2_000_000).astype(np.float32)  # 8 MB
+
+    def after_eviction(work: Callable[[], object], n: int = calls // 10) -> float:
+        total = 0.0
+        for _ in range(n):
+            other.sum()
+            start = time.perf_counter()
+            work()
+            total += time.perf_counter() - start
+        return 1e6 * total / n
+
+    random_advisor = RandomAdvisor(space, seed=0)
+    with_random = AdvisorLibrary([*mlps, RandomAdvisor(space, seed=0)], space)
+    rows = {
+        "3 MLPs' stacked product, weights in cache": per_call(lambda: stack(obs)),
+        "the same after 8 MB of other reads": after_eviction(lambda: stack(obs)),
+        "advisor library of the 3 MLPs, in cache": per_call(lambda: library(obs)),
+        "the same after 8 MB of other reads ": after_eviction(lambda: library(obs)),
+        "library of the 3 MLPs and random, in cache": per_call(lambda: with_random(obs)),
+        "the random advisor alone": per_call(lambda: random_advisor(obs)),
+    }
+    print(f"| {'part of the advice (one observation)':<44} | {'us/call':>7} |")
+    print(f"|{'-' * 46}|{'-' * 9}|")
+    for name, micros in rows.items():
+        print(f"| {name:<44} | {micros:>7.1f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--breakdown", action="store_true", help="where the advice's cost goes")
     args = parser.parse_args()
+    if args.breakdown:
+        breakdown()
+        return
 
     actions = np.random.default_rng(0).uniform(-1, 1, (args.steps, 3)).astype(np.float32)
     configs = configurations(tempfile.mkdtemp())
