@@ -24,7 +24,6 @@ import tempfile
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from typing import cast
 
 import gymnasium as gym
 import numpy as np
@@ -34,7 +33,6 @@ from guided_env_overhead import time_steps
 from advice_gym import GuidedEnv
 from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config
 from advice_gym.algorithms.common.buffer import ReplayBuffer
-from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.lea import select_advice
 from advice_gym.zoo import load_zoo
 
@@ -47,7 +45,10 @@ def per_step(steps: int) -> dict[str, Callable[[], float]]:
     Every configuration executes the same pre-drawn actions (so the same episodes, resets
     included) and does its acting work beside them: what each row adds is that work alone.
     """
-    agent = TD3(11, gym.spaces.Box(-1.0, 1.0, (3,)), AgentConfig())  # Hopper's actions
+    space = gym.spaces.Box(-1.0, 1.0, (3,))  # Hopper's actions
+    torch_agent = TD3(11, space, AgentConfig())
+    numpy_agent = TD3(11, space, AgentConfig(acting="numpy"))
+    numpy_agent.load_state_dict(torch_agent.state_dict())
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (steps, 3)).astype(np.float32)
     advisors = load_zoo("td3-Hopper*")
@@ -64,37 +65,54 @@ def per_step(steps: int) -> dict[str, Callable[[], float]]:
                 obs, info = env.reset()
         return time.perf_counter() - start
 
-    def student(obs: np.ndarray, _: dict) -> object:
-        return agent.act(obs, rng)
+    def student(agent: TD3) -> Callable[[np.ndarray, dict], object]:
+        return lambda obs, _: agent.act(obs, rng)
 
-    def lea(obs: np.ndarray, info: dict) -> np.ndarray:
-        """Eq. 5 over the advice on offer and the student's action, as at a free step."""
-        target_actor = cast(Actor, agent.actor_target)
-        mu = target_actor.act(agent.tensor(obs).reshape(1, -1))[0].numpy()
-        select_advice(agent, obs, info["advice"], info["advice_valid"], mu, "target")
-        return agent.act(obs, rng)
+    def lea(agent: TD3, store: bool) -> Callable[[np.ndarray, dict], object]:
+        """Eq. 5 over the advice on offer and the student's action, as at a free step (and
+        the transition stored, with ``store``)."""
 
-    def lea_and_buffer(obs: np.ndarray, info: dict) -> np.ndarray:
-        action = lea(obs, info)
-        buffer.add(obs, action, 0.0, obs, False, next_advice=(info["advice"], info["advice_valid"]))
-        return action
+        def work(obs: np.ndarray, info: dict) -> np.ndarray:
+            mu = agent.policy_mean(obs, "target")
+            select_advice(agent, obs, info["advice"], info["advice_valid"], mu, "target")
+            action = agent.act(obs, rng)
+            if store:
+                advice = (info["advice"], info["advice_valid"])
+                buffer.add(obs, action, 0.0, obs, False, next_advice=advice)
+            return action
+
+        return work
 
     def guided() -> gym.Env:
         return GuidedEnv(gym.make("Hopper-v5"), advisors, commitment=5)
 
+    def hopper() -> gym.Env:
+        return gym.make("Hopper-v5")
+
     return {
-        "bare Hopper-v5 step": lambda: time_steps(gym.make("Hopper-v5"), actions),
+        "bare Hopper-v5 step": lambda: time_steps(hopper(), actions),
         "+ the student's action (256x256 actor, noise)": lambda: loop(
-            gym.make("Hopper-v5"), student
+            hopper(), student(torch_agent)
         ),
         "+ advice of 3 MLPs and random (GuidedEnv)": lambda: loop(guided(), lambda o, i: None),
-        "+ advice, eq. 5 and the student's action (LEA)": lambda: loop(guided(), lea),
-        "+ advice, eq. 5, action and the replay buffer": lambda: loop(guided(), lea_and_buffer),
+        "+ advice, eq. 5 and the student's action (LEA)": lambda: loop(
+            guided(), lea(torch_agent, store=False)
+        ),
+        "+ advice, eq. 5, action and the replay buffer": lambda: loop(
+            guided(), lea(torch_agent, store=True)
+        ),
+        "+ the student's action, numpy acting": lambda: loop(hopper(), student(numpy_agent)),
+        "+ advice, eq. 5 and action, numpy acting": lambda: loop(
+            guided(), lea(numpy_agent, store=False)
+        ),
+        "+ advice, eq. 5, action and buffer, numpy acting": lambda: loop(
+            guided(), lea(numpy_agent, store=True)
+        ),
     }
 
 
 def whole_runs(steps: int) -> dict[str, Callable[[], float]]:
-    def ours(method: str) -> Callable[[], float]:
+    def ours(method: str, acting: str = "torch") -> Callable[[], float]:
         def run() -> float:
             with tempfile.TemporaryDirectory() as out:
                 config = load_config(
@@ -109,6 +127,7 @@ def whole_runs(steps: int) -> dict[str, Callable[[], float]]:
                         "progress": False,
                         "tensorboard": False,
                         "checkpoint_every": 10 * steps,
+                        "agent.acting": acting,
                     }
                 )
                 advisors = load_zoo("td3-Hopper*") if method != "none" else []
@@ -145,6 +164,8 @@ def whole_runs(steps: int) -> dict[str, Callable[[], float]]:
     return {
         "advice-gym DDPG, authors preset": ours("none"),
         "advice-gym LEA-V (3 advisors), authors preset": ours("lea-v"),
+        "advice-gym DDPG, authors preset, numpy acting": ours("none", "numpy"),
+        "advice-gym LEA-V (3 advisors), authors preset, numpy acting": ours("lea-v", "numpy"),
         "SB3 DDPG, train_freq=10000, gradient_steps=1000": sb3_ddpg,
     }
 

@@ -63,8 +63,9 @@ def _pendulum_config(tmp_path, method: str, steps: int = 5000, **extra):
         ("none", 8000, {"agent.algorithm": "td3"}),
         ("lea-v", 5000, {}),
         ("lea-p", 5000, {}),
+        ("lea-v", 5000, {"agent.acting": "numpy"}),
     ],
-    ids=["ddpg", "td3", "lea-v", "lea-p"],
+    ids=["ddpg", "td3", "lea-v", "lea-p", "lea-v-numpy-acting"],
 )
 def test_each_algorithm_learns_pendulum(tmp_path, method, steps, extra):
     advisors = [CallableAdvisor(_swing_free_pd, name="pd")] if method != "none" else []
@@ -79,6 +80,44 @@ def test_each_algorithm_learns_pendulum(tmp_path, method, steps, extra):
         assert sum(shares) == pytest.approx(1.0, abs=1e-3) and shares[0] > 0  # advice was used
     student = load_actor(result.student)
     assert student.metadata["training_steps"] == steps
+
+
+def test_numpy_acting_computes_torchs_numbers_from_the_live_weights():
+    space = gym.spaces.Box(-2.0, 2.0, (2,), np.float32)
+    torch.manual_seed(0)
+    by_torch = TD3(5, space, AgentConfig(algorithm="td3", hidden_sizes=(32, 32)))
+    by_numpy = TD3(5, space, AgentConfig(algorithm="td3", hidden_sizes=(32, 32), acting="numpy"))
+    by_numpy.load_state_dict(by_torch.state_dict())
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(4, 5)).astype(np.float32)
+    actions = rng.uniform(-2, 2, (4, 2)).astype(np.float32)
+
+    def agree() -> None:
+        for which in ("online", "target"):
+            np.testing.assert_allclose(
+                by_numpy.policy_mean(obs[0], which), by_torch.policy_mean(obs[0], which), atol=1e-5
+            )
+            np.testing.assert_allclose(
+                by_numpy.first_critic_values(obs, actions, which),
+                by_torch.first_critic_values(obs, actions, which),
+                rtol=1e-5,
+                atol=1e-5,
+            )
+
+    agree()
+    before = by_numpy.policy_mean(obs[0]).copy()
+    buffer = ReplayBuffer(100, 5, 2)
+    for i in range(100):
+        buffer.add(obs[i % 4], actions[i % 4], float(i % 3), obs[(i + 1) % 4], False)
+    for i in range(4):  # updates change the weights in place: the numpy views follow
+        batch = buffer.sample(32, np.random.default_rng(i))
+        for agent in (by_torch, by_numpy):
+            torch.manual_seed(i)  # the same target noise
+            agent.update(batch)
+    assert not np.allclose(by_numpy.policy_mean(obs[0]), before)
+    agree()
+    action = by_numpy.act(obs[0], rng=np.random.default_rng(3))
+    assert action.dtype == np.float32 and np.all(np.abs(action) <= 2.0)
 
 
 def test_finetuning_starts_from_the_advisor(tmp_path):

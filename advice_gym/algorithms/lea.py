@@ -16,14 +16,13 @@ advisor for ``C`` steps through `advice_gym.GuidedEnv.commit`.
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 import torch
 
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig
-from advice_gym.algorithms.common.networks import Actor, Critic
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
@@ -73,8 +72,7 @@ def select_advice(
         [np.reshape(advice, (k, -1)), np.reshape(student_action, (1, -1))]
     ).astype(np.float32, copy=False)
     states = np.repeat(np.reshape(obs, (1, -1)).astype(np.float32, copy=False), k + 1, axis=0)
-    critic = cast(Critic, agent.critic if which == "online" else agent.critic_target)
-    values = critic.values(agent.tensor(states), agent.tensor(candidates))[0].cpu().numpy()
+    values = agent.first_critic_values(states, candidates, which)
     values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
     return int(np.argmax(values))
 
@@ -96,8 +94,7 @@ def lea_act(
     """
     if guided is not None and rng.random() < advice.reuse_prob:
         which = advice.selection_critic
-        actor = cast(Actor, agent.actor if which == "online" else agent.actor_target)
-        student = actor.act(agent.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        student = agent.policy_mean(obs, which)
         best = select_advice(agent, obs, info["advice"], info["advice_valid"], student, which)
         if best < guided.num_advisors:
             guided.commit(best)

@@ -22,7 +22,30 @@ from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AgentConfig
 from advice_gym.algorithms.common.networks import Actor, Critic
 
-__all__ = ["TD3", "TrainingDivergedError", "make_optimizer"]
+__all__ = ["TD3", "TrainingDivergedError", "make_optimizer", "numpy_forward"]
+
+NumpyLayers = list[tuple[NDArray[np.float32], NDArray[np.float32]]]
+"""``(weight (out, in), bias (out,))`` of each linear layer of an MLP."""
+
+
+def numpy_forward(
+    layers: NumpyLayers, x: NDArray[np.float32], *, columns: bool = False
+) -> NDArray[np.float32]:
+    """An MLP (ReLU between layers, no output activation) on rows ``x`` with numpy (or on
+    the columns of ``x``, ``(in, B)``, with ``columns``); the outputs as rows ``(B, out)``.
+
+    It computes in columns, ``h <- W h + b`` with torch's ``(out, in)`` weights as they lie
+    in memory: for a few rows that is several times faster than ``x @ W.T``, for which numpy
+    takes a slower path with the transposed operand.
+    """
+    h = x if columns else np.ascontiguousarray(x.T)
+    last = len(layers) - 1
+    for i, (weight, bias) in enumerate(layers):
+        h = weight @ h
+        h += bias[:, None]
+        if i < last:
+            np.maximum(h, 0.0, out=h)
+    return h.T
 
 
 def make_optimizer(params: Any, config: AgentConfig, lr: float) -> torch.optim.Optimizer:
@@ -87,6 +110,7 @@ class TD3:
         self._scale = torch.as_tensor((self.high - self.low) / 2, device=self.device)
         self._low_t = torch.as_tensor(self.low, device=self.device)
         self._high_t = torch.as_tensor(self.high, device=self.device)
+        self._numpy_views: dict[int, tuple[int, NumpyLayers]] = {}
 
     def make_actor(self, obs_size: int, action_space: spaces.Box) -> torch.nn.Module:
         """The policy network (a hook: baselines that compose advice override it)."""
@@ -104,8 +128,52 @@ class TD3:
     @torch.no_grad()
     def act(self, obs: NDArray[Any], rng: np.random.Generator | None = None) -> NDArray[np.float32]:
         """``mu(s)``, plus Gaussian exploration noise when ``rng`` is given, clipped."""
-        actor = cast(Actor, self.actor)  # a composed policy overrides this method
-        return self.explore(actor.act(self.tensor(obs).reshape(1, -1))[0].cpu().numpy(), rng)
+        return self.explore(self.policy_mean(obs), rng)
+
+    def policy_mean(self, obs: NDArray[Any], which: str = "online") -> NDArray[np.float32]:
+        """``mu(s)`` (or the target actor's) for one observation, without noise."""
+        actor = cast(Actor, self.actor if which == "online" else self.actor_target)
+        layers = self._numpy_layers(actor.net)
+        if layers is None:
+            return actor.act(self.tensor(obs).reshape(1, -1))[0].cpu().numpy()
+        x = np.asarray(obs, dtype=np.float32).reshape(1, -1)
+        out = np.tanh(numpy_forward(layers, x))[0]
+        scale, bias = cast(torch.Tensor, actor.action_scale), cast(torch.Tensor, actor.action_bias)
+        return out * scale.numpy() + bias.numpy()
+
+    @torch.no_grad()
+    def first_critic_values(
+        self, obs: NDArray[Any], actions: NDArray[Any], which: str = "online"
+    ) -> NDArray[np.float32]:
+        """``Q_1(s_i, a_i)`` of a few rows ``(M, O)`` and ``(M, A)`` -> ``(M,)``."""
+        critic = cast(Critic, self.critic if which == "online" else self.critic_target)
+        layers = self._numpy_layers(cast(torch.nn.Sequential, critic.q[0]))
+        if layers is None:
+            return critic.values(self.tensor(obs), self.tensor(actions))[0].cpu().numpy()
+        columns = np.empty((obs.shape[1] + actions.shape[1], len(obs)), np.float32)
+        columns[: obs.shape[1]], columns[obs.shape[1] :] = obs.T, actions.T
+        return numpy_forward(layers, columns, columns=True)[:, 0]
+
+    def _numpy_layers(self, net: torch.nn.Sequential) -> NumpyLayers | None:
+        """Numpy views of ``net``'s weights when ``config.acting`` is ``"numpy"``, on CPU.
+
+        The views share the parameters' memory, which updates change in place, so they are
+        always current.
+        """
+        if self.config.acting != "numpy" or self.device.type != "cpu":
+            return None
+        key = id(net)
+        cached = self._numpy_views.get(key)
+        first = next(net.parameters())
+        if cached is None or cached[0] != first.data_ptr():
+            layers = [
+                (m.weight.detach().numpy(), m.bias.detach().numpy())
+                for m in net
+                if isinstance(m, torch.nn.Linear)
+            ]
+            cached = (first.data_ptr(), layers)
+            self._numpy_views[key] = cached
+        return cached[1]
 
     def explore(self, action: NDArray[Any], rng: np.random.Generator | None) -> NDArray[np.float32]:
         """``action`` plus Gaussian exploration noise when ``rng`` is given, clipped."""

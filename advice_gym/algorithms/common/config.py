@@ -77,6 +77,11 @@ class AgentConfig(_Strict):
     policy_delay: int = Field(1, ge=1, description="critic updates per actor update")
     target_policy_noise: float = Field(0.0, ge=0.0, description="TD3's target smoothing std")
     target_noise_clip: float = Field(0.5, ge=0.0, description="clip of that noise")
+    acting: Literal["torch", "numpy"] = Field(
+        "torch",
+        description="numpy: act and score eq. 5's candidates for one state with numpy products "
+        "over the networks' weights (CPU only; cheaper, rounding differently from torch)",
+    )
 
     @model_validator(mode="before")
     @classmethod
