@@ -32,35 +32,18 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 
 import torch
-from train_throughput import BATCH, HIDDEN, ddpg_update_macs, matmul_rate, sb3_ddpg
+from train_throughput import ddpg_update_macs, hopper_config, matmul_rate, sb3_ddpg
 
-from advice_gym.algorithms import TrainConfig, Trainer, load_config
+from advice_gym.algorithms import Trainer
 from advice_gym.algorithms.stacked_trainer import StackedTrainer
-
-
-def _config(seed: int, total: int, warmup: int, root: str) -> TrainConfig:
-    return load_config(
-        overrides={
-            "env_id": "Hopper-v5",
-            "advice.method": "none",
-            "seed": seed,
-            "total_steps": total,
-            "agent.hidden_sizes": HIDDEN,
-            "agent.batch_size": BATCH,
-            "agent.warmup_steps": warmup,
-            "eval_every": 10**9,
-            "eval_episodes": 1,
-            "checkpoint_every": 10**9,
-            "out_dir": f"{root}/seed{seed}",
-            "progress": False,
-            "tensorboard": False,
-        }
-    )
 
 
 def _ours_seconds(seeds: int, total: int, warmup: int, stacked: bool) -> float:
     with tempfile.TemporaryDirectory() as root:
-        configs = [_config(seed, total, warmup, root) for seed in range(seeds)]
+        configs = [
+            hopper_config("none", total, warmup, f"{root}/seed{seed}", seed)
+            for seed in range(seeds)
+        ]
         start = time.perf_counter()
         if stacked:
             StackedTrainer(configs).run(resume=False)

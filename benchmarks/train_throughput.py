@@ -28,19 +28,21 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from advice_gym.algorithms import Trainer, load_config
+from advice_gym.algorithms import TrainConfig, Trainer, load_config
 from advice_gym.zoo import load_zoo
 
 HIDDEN = [256, 256]
 BATCH = 256
 
 
-def ours(method: str, steps: int, warmup: int) -> float:
-    """Seconds for ``steps`` steps with updates (after an untimed warm-up)."""
-    config = load_config(
+def hopper_config(method: str, total: int, warmup: int, out_dir: str, seed: int = 0) -> TrainConfig:
+    """The benchmarks' run: Hopper-v5, ``HIDDEN`` networks, batch ``BATCH``, one update per
+    step after ``warmup`` random steps, no evaluation or checkpoint before the end."""
+    return load_config(
         overrides={
             "env_id": "Hopper-v5",
-            "total_steps": warmup + steps,
+            "seed": seed,
+            "total_steps": total,
             "advice.method": method,
             "agent.hidden_sizes": HIDDEN,
             "agent.batch_size": BATCH,
@@ -48,11 +50,16 @@ def ours(method: str, steps: int, warmup: int) -> float:
             "eval_every": 10**9,
             "eval_episodes": 1,
             "checkpoint_every": 10**9,
-            "out_dir": tempfile.mkdtemp(),
+            "out_dir": out_dir,
             "progress": False,
             "tensorboard": False,
         }
     )
+
+
+def ours(method: str, steps: int, warmup: int) -> float:
+    """Seconds for ``steps`` steps with updates (after an untimed warm-up)."""
+    config = hopper_config(method, warmup + steps, warmup, tempfile.mkdtemp())
     trainer = Trainer(config, load_zoo("td3-Hopper*") if method != "none" else [])
     trainer.run(resume=False, stop_after_steps=warmup)
     start = time.perf_counter()

@@ -75,3 +75,29 @@ def swing_up(obs: np.ndarray) -> np.ndarray:
     pump = np.clip(0.5 * (15.0 - energy) * np.sign(velocity + 1e-6), -2.0, 2.0)
     balance = np.clip(-10.0 * np.arctan2(obs[:, 1], cos) - 2.0 * velocity, -2.0, 2.0)
     return np.where(cos > 0.85, balance, pump)[:, None]
+
+
+def pendulum_config(out_dir, method: str = "none", steps: int = 5000, **overrides):
+    """A short Pendulum-v1 run of ``method`` (64x64 networks, 500 warm-up steps, evaluated
+    at its end), with dotted ``overrides`` on top."""
+    from advice_gym.algorithms import load_config
+
+    settings = {
+        "env_id": "Pendulum-v1",
+        "total_steps": steps,
+        "seed": 0,
+        "eval_every": steps,
+        "eval_episodes": 5,
+        "checkpoint_every": 1000,
+        "out_dir": str(out_dir),
+        "progress": False,
+        "tensorboard": False,
+        "advice.method": method,
+        "agent.hidden_sizes": [64, 64],
+        "agent.batch_size": 64,
+        "agent.warmup_steps": 500,
+        "agent.actor_lr": 1e-3,
+        "agent.critic_lr": 1e-3,
+    }
+    settings.update(overrides)
+    return load_config(overrides=settings)

@@ -31,3 +31,19 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     assert (tmp_path / "curves.png").read_bytes()[:4] == b"\x89PNG"
     again = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert again.stdout.count("skipped:") == 2  # resumable: finished runs are not redone
+
+
+def test_the_stacked_seeds_benchmark_prints_its_table():
+    script = SCRIPT.parent / "stacked_seeds.py"
+    command = [sys.executable, str(script), "--steps", "20", "--warmup", "300", "--stack", "2"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    rows = [line for line in done.stdout.splitlines() if line.startswith("| ")][1:]
+    names = [row.split("|")[1].strip() for row in rows]
+    assert names == [
+        "Stable-Baselines3 DDPG, 1 seed per process",
+        "advice-gym DDPG, 1 seed per process",
+        "advice-gym DDPG, 2 stacked seeds per process",
+    ]
+    assert float(rows[0].split("|")[3]) == 1.0  # the ratios are to SB3's row
+    assert all(float(row.split("|")[2]) > 0 for row in rows)

@@ -12,6 +12,8 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from conftest import pendulum_config  # noqa: E402
+
 from advice_gym.algorithms import TD3, Trainer, load_config  # noqa: E402
 from advice_gym.algorithms.common.buffer import Batch  # noqa: E402
 from advice_gym.algorithms.common.checkpoint import load_checkpoint  # noqa: E402
@@ -98,25 +100,8 @@ def test_a_seed_copied_out_of_the_stack_continues_as_the_stack_would():
 
 
 def _pendulum(tmp_path, seed: int, name: str, steps: int, **extra):
-    overrides = {
-        "env_id": "Pendulum-v1",
-        "advice.method": "none",
-        "seed": seed,
-        "total_steps": steps,
-        "eval_every": steps,
-        "eval_episodes": 5,
-        "checkpoint_every": 500,
-        "out_dir": str(tmp_path / f"{name}{seed}"),
-        "progress": False,
-        "tensorboard": False,
-        "agent.hidden_sizes": [64, 64],
-        "agent.batch_size": 64,
-        "agent.warmup_steps": 500,
-        "agent.actor_lr": 1e-3,
-        "agent.critic_lr": 1e-3,
-    }
-    overrides.update(extra)
-    return load_config(overrides=overrides)
+    folder = tmp_path / f"{name}{seed}"
+    return pendulum_config(folder, "none", steps, seed=seed, checkpoint_every=500, **extra)
 
 
 def test_stacked_seeds_act_as_their_single_runs_until_rounding_parts_them(tmp_path):

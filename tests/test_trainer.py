@@ -11,6 +11,8 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from conftest import pendulum_config  # noqa: E402
+
 from advice_gym import CallableAdvisor, GuidedEnv, load_actor  # noqa: E402
 from advice_gym.algorithms import (  # noqa: E402
     LEAP,
@@ -35,25 +37,7 @@ def _swing_free_pd(obs: np.ndarray) -> np.ndarray:
 
 
 def _pendulum_config(tmp_path, method: str, steps: int = 5000, **extra):
-    overrides = {
-        "env_id": "Pendulum-v1",
-        "total_steps": steps,
-        "seed": 0,
-        "eval_every": steps,
-        "eval_episodes": 5,
-        "checkpoint_every": 1000,
-        "out_dir": str(tmp_path / method),
-        "progress": False,
-        "tensorboard": False,
-        "advice.method": method,
-        "agent.hidden_sizes": [64, 64],
-        "agent.batch_size": 64,
-        "agent.warmup_steps": 500,
-        "agent.actor_lr": 1e-3,
-        "agent.critic_lr": 1e-3,
-    }
-    overrides.update(extra)
-    return load_config(overrides=overrides)
+    return pendulum_config(tmp_path / method, method, steps, **extra)
 
 
 @pytest.mark.parametrize(
