@@ -180,9 +180,9 @@ class StackedTD3:
             p.grad.mul_(coefficients.view(-1, *([1] * (p.dim() - 1))))  # type: ignore[union-attr]
 
     # ------------------------------------------------------------------ to and from one seed
-    def _pairs(self, seed: int, agent: TD3) -> list[tuple[str, torch.nn.Parameter, int]]:
-        """``(stack name, stacked parameter, group)`` for each parameter of the agent's
-        actor, then critic, in the order of their optimisers."""
+    def _pairs(self, seed: int) -> list[tuple[str, torch.nn.Parameter, int]]:
+        """``(stack name, stacked parameter, group)`` for each parameter of seed ``seed``'s
+        actor, then critic, in the order of a single learner's optimisers."""
         pairs: list[tuple[str, torch.nn.Parameter, int]] = []
         for name, groups in (("actor", [seed]), ("critic", self._critic_groups(seed))):
             stack: StackedMLP = getattr(self, name)
@@ -206,7 +206,7 @@ class StackedTD3:
             self.critic_target.copy_into(group, targets[c])
         agent.updates = self.updates
         singles = _parameters(agent)
-        for (name, stacked, group), single in zip(self._pairs(seed, agent), singles, strict=True):
+        for (name, stacked, group), single in zip(self._pairs(seed), singles, strict=True):
             optimizer = getattr(self, f"{name}_optimizer")
             state = optimizer.state.get(stacked)
             target = getattr(agent, f"{name}_optimizer")
@@ -218,7 +218,7 @@ class StackedTD3:
     @torch.no_grad()
     def _load_optimizer_states(self, seed: int, agent: TD3) -> None:
         singles = _parameters(agent)
-        for (name, stacked, group), single in zip(self._pairs(seed, agent), singles, strict=True):
+        for (name, stacked, group), single in zip(self._pairs(seed), singles, strict=True):
             source = getattr(agent, f"{name}_optimizer").state.get(single)
             if not source:
                 continue

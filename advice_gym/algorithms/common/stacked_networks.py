@@ -51,10 +51,10 @@ class StackedMLP(nn.Module):
         shapes = {tuple(tuple(m.weight.shape) for m in net) for net in layers}
         if len(shapes) != 1:
             raise ValueError(f"stacked networks must have the same layer sizes, got {shapes}")
-        self.tanh = [isinstance(net[-1], nn.Tanh) for net in nets]
-        if len(set(self.tanh)) != 1:
+        tanh = {isinstance(net[-1], nn.Tanh) for net in nets}
+        if len(tanh) != 1:
             raise ValueError("stacked networks must all end in tanh, or none of them")
-        self.output_tanh = self.tanh[0]
+        self.output_tanh = tanh.pop()
         with torch.no_grad():
             self.weights = nn.ParameterList(
                 nn.Parameter(torch.stack([net[i].weight.T for net in layers]).contiguous())
