@@ -215,6 +215,35 @@ def test_interrupted_and_resumed_run_ends_with_the_same_numbers(tmp_path):
         np.testing.assert_array_equal(wa, wb)
 
 
+def test_an_older_checkpoint_resumes_and_one_of_another_run_is_refused(tmp_path):
+    """A key added since a checkpoint was written takes the default it had then; a key that
+    changes what the run computes, or one this version does not know, is refused."""
+    from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint
+
+    config = pendulum_config(tmp_path, "none", 1200, checkpoint_every=400)
+    Trainer(config).run(stop_after_steps=1000)
+    path = tmp_path / "checkpoint.pt"
+    state = load_checkpoint(path)
+    written_at = state["counters"]["step"]
+    del state["config"]["agent"]["acting"]  # as written before ``agent.acting`` existed
+    save_checkpoint(path, state)
+
+    other = pendulum_config(tmp_path, "none", 1200, checkpoint_every=400, **{"agent.tau": 0.01})
+    with pytest.raises(ValueError, match="written by a run with another configuration"):
+        Trainer(other).run()
+    state["config"]["agent"]["dropout"] = 0.1
+    save_checkpoint(path, state)
+    with pytest.raises(ValueError, match=r"cannot read \(agent.dropout: Extra inputs"):
+        Trainer(config).run()
+    del state["config"]["agent"]["dropout"]
+    save_checkpoint(path, state)
+
+    resumed = Trainer(config).run()
+    assert 400 <= written_at < 1000 and resumed.steps == 1200
+    rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
+    assert [r["step"] for r in rows] == ["1200"]
+
+
 def test_a_nan_loss_stops_the_run_and_keeps_the_last_checkpoint(tmp_path, monkeypatch):
     config = _pendulum_config(tmp_path, "none", 3000, **{"checkpoint_every": 400})
     trainer = Trainer(config)

@@ -21,6 +21,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import pydantic
 import torch
 
 from advice_gym.advisors.base import Advisor
@@ -237,7 +238,16 @@ class Trainer:
         }
 
     def _restore(self, state: dict[str, Any]) -> None:
-        if _run_defining(state["config"]) != _run_defining(self.config.model_dump(mode="json")):
+        try:  # a key added since the checkpoint was written takes its default, as it had then
+            written = TrainConfig.model_validate(state["config"]).model_dump(mode="json")
+        except pydantic.ValidationError as error:
+            first = error.errors()[0]
+            where = ".".join(str(part) for part in first["loc"])
+            raise ValueError(
+                f"{self.checkpoint_path} holds a configuration this version cannot read "
+                f"({where}: {first['msg']}); use another out_dir or delete it"
+            ) from None
+        if _run_defining(written) != _run_defining(self.config.model_dump(mode="json")):
             raise ValueError(
                 f"{self.checkpoint_path} was written by a run with another "
                 "configuration; use another out_dir or delete it"
