@@ -25,7 +25,7 @@ import json
 import multiprocessing
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
@@ -71,8 +71,11 @@ class ParityRun:
         return list(range(self.snapshot_every, self.steps + 1, self.snapshot_every))
 
 
-def train_ours(run: ParityRun) -> dict[int, Path]:
-    """Train advice-gym's learner; its policy file at each snapshot step."""
+def train_ours(run: ParityRun) -> tuple[dict[int, Path], float]:
+    """Train advice-gym's learner; its policy file at each snapshot step, and the seconds.
+
+    A run stopped part-way resumes from its checkpoint; the seconds cover every sitting.
+    """
     from advice_gym.algorithms import Trainer, load_config
 
     hp = HYPERPARAMETERS
@@ -105,12 +108,16 @@ def train_ours(run: ParityRun) -> dict[int, Path]:
             "agent.n_critics": 2 if td3 else 1,
         }
     )
-    Trainer(config, []).run()
-    return {s: run.folder / "train" / f"student_step{s}.safetensors" for s in run.snapshots}
+    result = Trainer(config, []).run()
+    files = {s: run.folder / "train" / f"student_step{s}.safetensors" for s in run.snapshots}
+    return files, result.train_seconds
 
 
-def train_sb3(run: ParityRun) -> dict[int, Path]:
-    """Train Stable-Baselines3's learner; its model zip at each snapshot step."""
+def train_sb3(run: ParityRun) -> tuple[dict[int, Path], float]:
+    """Train Stable-Baselines3's learner; its model zip at each snapshot step, and the seconds.
+
+    A run stopped part-way starts again from the beginning.
+    """
     import gymnasium as gym
     import stable_baselines3 as sb3
     from stable_baselines3.common.callbacks import BaseCallback
@@ -150,8 +157,9 @@ def train_sb3(run: ParityRun) -> dict[int, Path]:
         device="cpu",
     )
     (run.folder / "train").mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
     model.learn(run.steps, callback=Snapshots())
-    return files
+    return files, time.perf_counter() - start
 
 
 def evaluate(run: ParityRun, files: dict[int, Path]) -> list[dict[str, float]]:
@@ -185,11 +193,9 @@ def run_one(run: ParityRun) -> str:
     if metrics.exists():
         return "skipped"
     torch.set_num_threads(1)
-    start = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's and MuJoCo's notices; the numbers are the point
-        files = (train_ours if run.library == "ours" else train_sb3)(run)
-    train_seconds = time.perf_counter() - start
+        files, train_seconds = (train_ours if run.library == "ours" else train_sb3)(run)
     rows = evaluate(run, files)
     partial = metrics.with_suffix(".partial")
     with partial.open("w", newline="") as handle:
@@ -311,6 +317,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--envs", nargs="+", default=["Hopper-v5", "Walker2d-v5"])
     parser.add_argument("--algorithms", nargs="+", default=list(ALGORITHMS), choices=ALGORITHMS)
+    parser.add_argument("--libraries", nargs="+", default=list(LIBRARIES), choices=LIBRARIES)
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2, 3, 4])
     parser.add_argument("--steps", type=int, default=100_000)
     parser.add_argument("--snapshot-every", type=int, default=10_000)
@@ -335,19 +342,28 @@ def main() -> None:
         for seed in args.seeds
         for env_id in args.envs
         for algorithm in args.algorithms
-        for library in LIBRARIES
+        for library in args.libraries
     ]
+    failed = 0
     if not args.report_only:
         start = time.perf_counter()
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=args.jobs, mp_context=context) as pool:
-            for run, status in zip(runs, pool.map(run_one, runs), strict=True):
-                print(f"{status}: {run.folder}", flush=True)
+            futures = {pool.submit(run_one, run): run for run in runs}
+            for future in as_completed(futures):
+                folder = futures[future].folder
+                try:
+                    print(f"{future.result()}: {folder}", flush=True)
+                except Exception as error:  # one run's failure does not stop the others
+                    failed += 1
+                    print(f"failed: {folder}: {type(error).__name__}: {error}", flush=True)
         print(f"wall time {(time.perf_counter() - start) / 60:.1f} min")
     command = "python benchmarks/learning_parity.py " + " ".join(
         [f"--steps {args.steps}", "--seeds " + " ".join(map(str, args.seeds))]
     )
     print(f"report: {report(args.out, args.into or args.out, args.last, command)}")
+    if failed:
+        raise SystemExit(f"{failed} run(s) failed; see above")
 
 
 if __name__ == "__main__":

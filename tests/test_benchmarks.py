@@ -18,8 +18,14 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     command = [sys.executable, str(SCRIPT), "--envs", "Pendulum-v1", "--algorithms", "td3"]
     command += ["--steps", "1200", "--snapshot-every", "600", "--eval-episodes", "2"]
     command += ["--seeds", "0", "--jobs", "2", "--last", "1", "--out", str(tmp_path)]
+    ours_only = subprocess.run(
+        [*command, "--libraries", "ours"], capture_output=True, text=True, timeout=600
+    )
+    assert ours_only.returncode == 0, ours_only.stderr
+    assert not (tmp_path / "Pendulum-v1/td3/sb3").exists()
     done = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
+    assert done.stdout.count("skipped:") == 1 and done.stdout.count("done:") == 1
     for library in ("ours", "sb3"):
         rows = (tmp_path / f"Pendulum-v1/td3/{library}/seed0/metrics.csv").read_text()
         assert rows.splitlines()[0] == "step,eval_return"
