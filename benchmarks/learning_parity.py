@@ -28,9 +28,12 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from advice_gym.algorithms import TrainConfig
 
 HYPERPARAMETERS: dict[str, Any] = {
     "hidden_sizes": (256, 256),
@@ -71,16 +74,13 @@ class ParityRun:
         return list(range(self.snapshot_every, self.steps + 1, self.snapshot_every))
 
 
-def train_ours(run: ParityRun) -> tuple[dict[int, Path], float]:
-    """Train advice-gym's learner; its policy file at each snapshot step, and the seconds.
-
-    A run stopped part-way resumes from its checkpoint; the seconds cover every sitting.
-    """
-    from advice_gym.algorithms import Trainer, load_config
+def ours_config(run: ParityRun) -> TrainConfig:
+    """advice-gym's configuration of ``run``: ``HYPERPARAMETERS`` in the trainer's keys."""
+    from advice_gym.algorithms import load_config
 
     hp = HYPERPARAMETERS
     td3 = run.algorithm == "td3"
-    config = load_config(
+    return load_config(
         overrides={
             "env_id": run.env_id,
             "seed": run.seed,
@@ -108,7 +108,16 @@ def train_ours(run: ParityRun) -> tuple[dict[int, Path], float]:
             "agent.n_critics": 2 if td3 else 1,
         }
     )
-    result = Trainer(config, []).run()
+
+
+def train_ours(run: ParityRun) -> tuple[dict[int, Path], float]:
+    """Train advice-gym's learner; its policy file at each snapshot step, and the seconds.
+
+    A run stopped part-way resumes from its checkpoint; the seconds cover every sitting.
+    """
+    from advice_gym.algorithms import Trainer
+
+    result = Trainer(ours_config(run), []).run()
     files = {s: run.folder / "train" / f"student_step{s}.safetensors" for s in run.snapshots}
     return files, result.train_seconds
 
@@ -248,9 +257,9 @@ def report(root: Path, into: Path, last: int, command: str) -> Path:
         f"{last} saved policies (each deterministic, on the same evaluation seeds). IQM over "
         "seeds with a stratified-bootstrap 95% CI; P(ours > SB3) with its CI (rliable).",
         "",
-        "| task | algorithm | library | seeds | final, mean ± std | IQM [95% CI] | "
-        "P(ours > SB3) | train minutes per run |",
-        "|---|---|---|---|---|---|---|---|",
+        "| task | algorithm | library | seeds | final per seed | final, mean ± std | "
+        "IQM [95% CI] | P(ours > SB3) | train minutes per run |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     tasks = sorted({(e, a) for e, a, _ in found})
     for env_id, algorithm in tasks:
@@ -273,8 +282,10 @@ def report(root: Path, into: Path, last: int, command: str) -> Path:
         for lib, f in finals.items():
             low, high = intervals[lib][:, 0]
             minutes = np.mean(seconds[(env_id, algorithm, lib)]) / 60
+            per_seed = ", ".join(f"{x:.0f}" for x in f)
             lines.append(
-                f"| {env_id} | {algorithm} | {lib} | {len(f)} | {f.mean():.0f} ± {f.std():.0f} | "
+                f"| {env_id} | {algorithm} | {lib} | {len(f)} | {per_seed} | "
+                f"{f.mean():.0f} ± {f.std():.0f} | "
                 f"{float(estimates[lib][0]):.0f} [{low:.0f}, {high:.0f}] | "
                 f"{better if lib == 'ours' else ''} | {minutes:.1f} |"
             )

@@ -39,6 +39,36 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     assert again.stdout.count("skipped:") == 2  # resumable: finished runs are not redone
 
 
+def test_the_parity_sweep_spec_trains_what_the_benchmark_trains(tmp_path):
+    """``experiments/learning-parity.yaml`` is our side of the benchmark: the same runs with the
+    same task, seed, length and learner settings."""
+    import runpy
+
+    from adapters.experiments.runner import run_one
+    from adapters.experiments.spec import load_spec
+    from advice_gym.algorithms import load_config
+
+    benchmark = runpy.run_path(str(SCRIPT), run_name="learning_parity_script")
+    spec = load_spec(SCRIPT.parents[1] / "experiments" / "learning-parity.yaml")
+    runs = spec.runs(tmp_path)
+    assert len(runs) == 2 * 2 * 5
+    for run in runs:
+        ours = load_config(overrides=run.config_overrides(spec.base))
+        algorithm, env_id = run.variant.split("-", 1)
+        parity_run = benchmark["ParityRun"](
+            env_id, algorithm, "ours", run.seed, 100_000, 10_000, 10, tmp_path
+        )
+        expected = benchmark["ours_config"](parity_run)
+        assert (ours.env_id, ours.seed, ours.total_steps) == (env_id, run.seed, 100_000)
+        assert ours.agent == expected.agent, run.id
+        assert ours.advice.method == expected.advice.method == "none"
+    short = {**spec.base, "total_steps": 300, "eval_every": 300, "eval_episodes": 1}
+    short["agent"] = {**spec.base["agent"], "warmup_steps": 100, "batch_size": 32}
+    walker_td3 = next(r for r in runs if r.variant == "td3-Walker2d-v5")
+    outcome = run_one(walker_td3, {**short, "tensorboard": False})
+    assert outcome.status == "done", outcome.error
+
+
 def test_the_stacked_seeds_benchmark_prints_its_table():
     script = SCRIPT.parent / "stacked_seeds.py"
     command = [sys.executable, str(script), "--steps", "20", "--warmup", "300", "--stack", "2"]
