@@ -37,6 +37,11 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     assert (tmp_path / "curves.png").read_bytes()[:4] == b"\x89PNG"
     again = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert again.stdout.count("skipped:") == 2  # resumable: finished runs are not redone
+    broken = [*command[:3], "Pendulum-v1", "NoSuchTask-v0", *command[4:]]
+    failing = subprocess.run(broken, capture_output=True, text=True, timeout=600)
+    assert failing.returncode == 1 and "2 run(s) failed" in failing.stderr
+    assert failing.stdout.count("skipped:") == 2 and failing.stdout.count("failed: ") == 2
+    assert "report:" in failing.stdout  # the runs that failed do not hide the others
 
 
 def test_the_parity_sweep_spec_trains_what_the_benchmark_trains(tmp_path):
