@@ -5,16 +5,21 @@ DDPG as TD3 with one critic, no policy delay and no target smoothing, as SB3 def
 each task and seed. Policies are saved at fixed steps during training (ours as the trainer's
 student snapshots, SB3's with ``model.save``) and every one is evaluated afterwards by the
 same function: :func:`adapters.source_tasks.measure.measure_advisor`, deterministic, on the
-same evaluation seeds. Runs are resumable: a run whose ``metrics.csv`` exists is skipped.
+same evaluation seeds.
 
-    python benchmarks/learning_parity.py --steps 100000 --seeds 0 1 2 3 4 --jobs 2
+Runs train under ``--out`` (checkpoints, saved policies); each finished run's ``metrics.csv``
+and ``run.json`` are also copied under ``--into``, where the report is written. A run whose
+``metrics.csv`` is under either is skipped, so the sweep resumes from what was published:
+
+    python benchmarks/learning_parity.py --steps 100000 --seeds 0 1 2 3 4 --jobs 2 \\
+        --out runs/parity --into docs/results/learning-parity
     python benchmarks/learning_parity.py --report-only --out runs/parity \\
         --into docs/results/learning-parity
 
 The report gives, per task and algorithm, each library's final return (the mean of the last
 ``--last`` saved policies' evaluations, per seed) as an interquartile mean with a
 stratified-bootstrap 95% confidence interval, and the probability that ours is better
-(rliable), with learning curves.
+(rliable); then each library's IQM at fixed steps of training, and learning curves.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import argparse
 import csv
 import json
 import multiprocessing
+import shutil
 import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -52,6 +58,10 @@ LIBRARIES = ("ours", "sb3")
 ALGORITHMS = ("ddpg", "td3")
 EVAL_SEED = 100_000
 """Evaluation episodes are reset with seeds ``EVAL_SEED, EVAL_SEED + 1, ...``."""
+FIXED_POINTS = 5
+"""The report's table of return during training has at most this many steps."""
+RESULT_FILES = ("metrics.csv", "run.json")
+"""A finished run's results; the rest of its folder (checkpoints, policies) stays under --out."""
 
 
 @dataclass(frozen=True)
@@ -72,6 +82,10 @@ class ParityRun:
     @property
     def snapshots(self) -> list[int]:
         return list(range(self.snapshot_every, self.steps + 1, self.snapshot_every))
+
+    def published(self, into: Path) -> Path:
+        """The folder under ``into`` that holds this run's ``RESULT_FILES`` once it is done."""
+        return into / self.folder.relative_to(self.root)
 
 
 def ours_config(run: ParityRun) -> TrainConfig:
@@ -194,12 +208,15 @@ def evaluate(run: ParityRun, files: dict[int, Path]) -> list[dict[str, float]]:
     return rows
 
 
-def run_one(run: ParityRun) -> str:
-    """Train and evaluate one run unless it is done; ``"done"`` or ``"skipped"``."""
+def run_one(run: ParityRun, into: Path) -> str:
+    """Train and evaluate one run unless it is done; ``"done"`` or ``"skipped"``.
+
+    A run is done when its ``metrics.csv`` is in its folder or published under ``into``.
+    """
     import torch
 
     metrics = run.folder / "metrics.csv"
-    if metrics.exists():
+    if metrics.exists() or (run.published(into) / "metrics.csv").exists():
         return "skipped"
     torch.set_num_threads(1)
     with warnings.catch_warnings():
@@ -219,6 +236,18 @@ def run_one(run: ParityRun) -> str:
     return "done"
 
 
+def publish(out: Path, into: Path) -> None:
+    """Copy every finished run's ``RESULT_FILES`` from under ``out`` to the same place under
+    ``into`` (nothing to do when they are the same folder)."""
+    if out.resolve() == into.resolve():
+        return
+    for metrics in out.glob("*/*/*/seed*/metrics.csv"):
+        target = into / metrics.parent.relative_to(out)
+        target.mkdir(parents=True, exist_ok=True)
+        for name in RESULT_FILES:
+            shutil.copyfile(metrics.parent / name, target / name)
+
+
 def _read(folder: Path) -> tuple[np.ndarray, np.ndarray]:
     rows = list(csv.DictReader((folder / "metrics.csv").open()))
     return (
@@ -227,27 +256,45 @@ def _read(folder: Path) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
-def report(root: Path, into: Path, last: int, command: str) -> Path:
-    """Write ``report.md`` and ``curves.png`` into ``into`` from the runs under ``root``."""
-    from rliable import library as rly
+def report(into: Path, last: int) -> Path:
+    """Write ``report.md`` and ``curves.png`` into ``into`` from the runs published there."""
     from rliable import metrics as rmetrics
 
-    from adapters.experiments.report import ema
+    from adapters.experiments.report import interval_estimates
 
-    into.mkdir(parents=True, exist_ok=True)
     found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
     seconds: dict[tuple[str, str, str], list[float]] = {}
-    for metrics in sorted(root.glob("*/*/*/seed*/metrics.csv")):
+    seeds: set[int] = set()
+    for metrics in sorted(into.glob("*/*/*/seed*/metrics.csv")):
         env_id, algorithm, library = metrics.parts[-5:-2]
         found.setdefault((env_id, algorithm, library), []).append(_read(metrics.parent))
         info = json.loads((metrics.parent / "run.json").read_text())
         seconds.setdefault((env_id, algorithm, library), []).append(info["train_seconds"])
+        seeds.add(int(metrics.parent.name.removeprefix("seed")))
     if not found:
-        raise SystemExit(f"{root}: no finished run")
+        raise SystemExit(f"{into}: no finished run")
 
     def iqm(x: np.ndarray) -> np.ndarray:
         return np.array([rmetrics.aggregate_iqm(x)])
 
+    def iqm_with_interval(per_library: dict[str, np.ndarray]) -> dict[str, str]:
+        estimates, intervals = interval_estimates(
+            {lib: x[:, None] for lib, x in per_library.items()}, iqm
+        )
+        return {
+            lib: f"{float(estimates[lib][0]):.0f} "
+            f"[{intervals[lib][0, 0]:.0f}, {intervals[lib][1, 0]:.0f}]"
+            for lib in per_library
+        }
+
+    tasks = sorted({(e, a) for e, a, _ in found})
+    steps = max(int(s[-1]) for runs in found.values() for s, _ in runs)
+    command = (
+        "python benchmarks/learning_parity.py "
+        f"--envs {' '.join(sorted({e for e, _ in tasks}))} "
+        f"--algorithms {' '.join(sorted({a for _, a in tasks}))} "
+        f"--seeds {' '.join(map(str, sorted(seeds)))} --steps {steps} --last {last}"
+    )
     lines = [
         "# Learning parity: advice-gym against Stable-Baselines3",
         "",
@@ -261,42 +308,56 @@ def report(root: Path, into: Path, last: int, command: str) -> Path:
         "IQM [95% CI] | P(ours > SB3) | train minutes per run |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    tasks = sorted({(e, a) for e, a, _ in found})
+    saved = sorted(set.intersection(*(set(st.tolist()) for r in found.values() for st, _ in r)))
+    stride = -(-len(saved) // FIXED_POINTS)  # at most FIXED_POINTS columns, the last step last
+    points = saved[::-1][::stride][::-1]
+    by_step = [
+        "",
+        "Return during training: each library's IQM [95% CI] over seeds of the evaluation of "
+        "the policy saved at that step.",
+        "",
+        "| task | algorithm | library | " + " | ".join(f"{q:,.0f}" for q in points) + " |",
+        "|---|---|---|" + "---|" * len(points),
+    ]
     for env_id, algorithm in tasks:
-        finals = {
-            lib: np.array([r[-last:].mean() for _, r in found[(env_id, algorithm, lib)]])
+        runs = {
+            lib: found[(env_id, algorithm, lib)]
             for lib in LIBRARIES
             if (env_id, algorithm, lib) in found
         }
-        estimates, intervals = rly.get_interval_estimates(
-            {lib: f[:, None] for lib, f in finals.items()}, iqm, reps=2000
-        )
+        finals = {lib: np.array([ret[-last:].mean() for _, ret in r]) for lib, r in runs.items()}
+        final_iqm = iqm_with_interval(finals)
         better = "-"
         if len(finals) == 2:
-            p, ci = rly.get_interval_estimates(
+            p, ci = interval_estimates(
                 {"p": (finals["ours"][:, None], finals["sb3"][:, None])},
                 rmetrics.probability_of_improvement,
-                reps=2000,
             )
             better = f"{float(p['p']):.2f} [{ci['p'][0, 0]:.2f}, {ci['p'][1, 0]:.2f}]"
+        at_step = [
+            iqm_with_interval(
+                {lib: np.array([ret[st == q][0] for st, ret in r]) for lib, r in runs.items()}
+            )
+            for q in points
+        ]
         for lib, f in finals.items():
-            low, high = intervals[lib][:, 0]
             minutes = np.mean(seconds[(env_id, algorithm, lib)]) / 60
             per_seed = ", ".join(f"{x:.0f}" for x in f)
             lines.append(
                 f"| {env_id} | {algorithm} | {lib} | {len(f)} | {per_seed} | "
-                f"{f.mean():.0f} ± {f.std():.0f} | "
-                f"{float(estimates[lib][0]):.0f} [{low:.0f}, {high:.0f}] | "
+                f"{f.mean():.0f} ± {f.std():.0f} | {final_iqm[lib]} | "
                 f"{better if lib == 'ours' else ''} | {minutes:.1f} |"
             )
-    lines += ["", "![learning curves](curves.png)", ""]
-    _plot(found, tasks, into / "curves.png", ema)
+            cells = " | ".join(at_q[lib] for at_q in at_step)
+            by_step.append(f"| {env_id} | {algorithm} | {lib} | {cells} |")
+    lines += [*by_step, "", "![learning curves](curves.png)", ""]
+    _plot(found, tasks, into / "curves.png")
     path = into / "report.md"
     path.write_text("\n".join(lines))
     return path
 
 
-def _plot(found: dict[Any, Any], tasks: list[tuple[str, str]], path: Path, ema: Any) -> None:
+def _plot(found: dict[Any, Any], tasks: list[tuple[str, str]], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -336,7 +397,11 @@ def main() -> None:
     parser.add_argument("--last", type=int, default=3, help="saved policies in the final return")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("runs/parity"))
-    parser.add_argument("--into", type=Path, help="where the report goes (default: --out)")
+    parser.add_argument(
+        "--into",
+        type=Path,
+        help="where finished runs' results and the report go (default: --out)",
+    )
     parser.add_argument("--report-only", action="store_true")
     args = parser.parse_args()
     runs = [
@@ -355,12 +420,13 @@ def main() -> None:
         for algorithm in args.algorithms
         for library in args.libraries
     ]
+    into: Path = args.into or args.out
     failed = 0
     if not args.report_only:
         start = time.perf_counter()
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=args.jobs, mp_context=context) as pool:
-            futures = {pool.submit(run_one, run): run for run in runs}
+            futures = {pool.submit(run_one, run, into): run for run in runs}
             for future in as_completed(futures):
                 folder = futures[future].folder
                 try:
@@ -368,11 +434,10 @@ def main() -> None:
                 except Exception as error:  # one run's failure does not stop the others
                     failed += 1
                     print(f"failed: {folder}: {type(error).__name__}: {error}", flush=True)
+                publish(args.out, into)  # at once, so a stopped sweep keeps what it finished
         print(f"wall time {(time.perf_counter() - start) / 60:.1f} min")
-    command = "python benchmarks/learning_parity.py " + " ".join(
-        [f"--steps {args.steps}", "--seeds " + " ".join(map(str, args.seeds))]
-    )
-    print(f"report: {report(args.out, args.into or args.out, args.last, command)}")
+    publish(args.out, into)
+    print(f"report: {report(into, args.last)}")
     if failed:
         raise SystemExit(f"{failed} run(s) failed; see above")
 

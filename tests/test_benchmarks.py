@@ -15,28 +15,45 @@ SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "learning_parity.p
 
 
 def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path):
+    published = tmp_path / "published"
     command = [sys.executable, str(SCRIPT), "--envs", "Pendulum-v1", "--algorithms", "td3"]
     command += ["--steps", "1200", "--snapshot-every", "600", "--eval-episodes", "2"]
-    command += ["--seeds", "0", "--jobs", "2", "--last", "1", "--out", str(tmp_path)]
+    command += ["--seeds", "0", "--jobs", "2", "--last", "1", "--into", str(published)]
     ours_only = subprocess.run(
-        [*command, "--libraries", "ours"], capture_output=True, text=True, timeout=600
+        [*command, "--libraries", "ours", "--out", str(tmp_path / "first")],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert ours_only.returncode == 0, ours_only.stderr
-    assert not (tmp_path / "Pendulum-v1/td3/sb3").exists()
+    assert not (published / "Pendulum-v1/td3/sb3").exists()
+    ours = published / "Pendulum-v1/td3/ours/seed0"
+    assert sorted(f.name for f in ours.iterdir()) == ["metrics.csv", "run.json"]
+    # A fresh --out resumes from what was published: ours is not trained again.
+    command += ["--out", str(tmp_path / "second")]
     done = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("skipped:") == 1 and done.stdout.count("done:") == 1
+    assert not (tmp_path / "second/Pendulum-v1/td3/ours").exists()
+    returns = {}
     for library in ("ours", "sb3"):
-        rows = (tmp_path / f"Pendulum-v1/td3/{library}/seed0/metrics.csv").read_text()
+        rows = (published / f"Pendulum-v1/td3/{library}/seed0/metrics.csv").read_text()
         assert rows.splitlines()[0] == "step,eval_return"
         assert [line.split(",")[0] for line in rows.splitlines()[1:]] == ["600", "1200"]
-    report = (tmp_path / "report.md").read_text()
+        returns[library] = [float(line.split(",")[1]) for line in rows.splitlines()[1:]]
+    report = (published / "report.md").read_text()
     assert (
         "| Pendulum-v1 | td3 | ours | 1 |" in report and "| Pendulum-v1 | td3 | sb3 | 1 |" in report
     )
-    assert (tmp_path / "curves.png").read_bytes()[:4] == b"\x89PNG"
+    assert "--envs Pendulum-v1 --algorithms td3 --seeds 0 --steps 1200 --last 1`" in report
+    assert "| task | algorithm | library | 600 | 1,200 |" in report
+    for library, (at_600, at_1200) in returns.items():  # one seed: its IQM and CI are its value
+        cells = [f"{x:.0f} [{x:.0f}, {x:.0f}]" for x in (at_600, at_1200)]
+        assert f"| Pendulum-v1 | td3 | {library} | {' | '.join(cells)} |" in report
+    assert (published / "curves.png").read_bytes()[:4] == b"\x89PNG"
     again = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert again.stdout.count("skipped:") == 2  # resumable: finished runs are not redone
+    assert (published / "report.md").read_text() == report  # the bootstrap is seeded
     broken = [*command[:3], "Pendulum-v1", "NoSuchTask-v0", *command[4:]]
     failing = subprocess.run(broken, capture_output=True, text=True, timeout=600)
     assert failing.returncode == 1 and "2 run(s) failed" in failing.stderr

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from adapters._optional import require
 from adapters.experiments.spec import NO_LIBRARY, SweepSpec
 
-__all__ = ["Condition", "ema", "load_conditions", "write_report"]
+__all__ = ["Condition", "ema", "interval_estimates", "load_conditions", "write_report"]
 
 EMA_SPAN = 10
 """The smoothing of the curves: an exponential moving average over 10 evaluations."""
@@ -124,7 +124,6 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     Returns:
         The report's path.
     """
-    rly = require("rliable.library", "experiments", "The sweep report")
     rmetrics = require("rliable.metrics", "experiments", "The sweep report")
     out = out or root
     out.mkdir(parents=True, exist_ok=True)
@@ -137,7 +136,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     def iqm(x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.array([rmetrics.aggregate_iqm(x)])
 
-    estimates, intervals = _intervals(rly, scores, iqm, reps)
+    estimates, intervals = interval_estimates(scores, iqm, reps)
     baselines = {c.variant: c for c in conditions if c.method == "none"}
     only_baseline = next(iter(baselines.values())) if len(baselines) == 1 else None
     lines = [
@@ -164,7 +163,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
             if base_iqm > 0:  # a ratio of negative returns would read backwards
                 ratio = f"{float(estimates[key][0]) / base_iqm:.2f}"
             pair = {"pair": (finals[:, None], base.finals(last)[:, None])}
-            p_est, p_ci = _intervals(rly, pair, rmetrics.probability_of_improvement, reps)
+            p_est, p_ci = interval_estimates(pair, rmetrics.probability_of_improvement, reps)
             improvement = (
                 f"{float(p_est['pair']):.2f} [{p_ci['pair'][0, 0]:.2f}, {p_ci['pair'][1, 0]:.2f}]"
             )
@@ -185,14 +184,14 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     if missing:
         lines += ["", f"Runs without metrics yet ({len(missing)}): " + ", ".join(missing)]
     lines += ["", "![learning curves](curves.png)", "", "![who acted](usage.png)", ""]
-    _plot_curves(conditions, out / "curves.png", rly, reps)
+    _plot_curves(conditions, out / "curves.png", reps)
     _plot_usage(conditions, out / "usage.png")
     report = out / "report.md"
     report.write_text("\n".join(lines))
     return report
 
 
-def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -> None:
+def _plot_curves(conditions: list[Condition], path: Path, reps: int) -> None:
     plt = _pyplot()
     # in the spec's order, which is the order the conditions come in
     libraries = list(dict.fromkeys(c.library for c in conditions if c.library != NO_LIBRARY))
@@ -209,8 +208,8 @@ def _plot_curves(conditions: list[Condition], path: Path, rly: Any, reps: int) -
             mean = curves.mean(axis=0)
             ax.plot(steps, mean, label=cond.label, color=colours[cond.label])
             if len(curves) > 1:
-                _, ci = _intervals(
-                    rly, {"c": curves}, lambda x: x.mean(axis=0), max(200, reps // 10)
+                _, ci = interval_estimates(
+                    {"c": curves}, lambda x: x.mean(axis=0), max(200, reps // 10)
                 )
                 ax.fill_between(steps, ci["c"][0], ci["c"][1], alpha=0.2, color=colours[cond.label])
         ax.set_title(f"library: {library}")
@@ -248,9 +247,10 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
     plt.close(fig)
 
 
-def _intervals(rly: Any, scores: Any, func: Any, reps: int) -> tuple[Any, Any]:
-    """rliable's estimates and stratified-bootstrap intervals, from a fixed resampling stream
-    (so that a report is remade exactly)."""
+def interval_estimates(scores: Any, func: Any, reps: int = 2000) -> tuple[Any, Any]:
+    """rliable's ``get_interval_estimates``: point estimates and stratified-bootstrap 95%
+    intervals, from a fixed resampling stream, so that a report is remade exactly."""
+    rly = require("rliable.library", "experiments", "Bootstrap confidence intervals")
     with warnings.catch_warnings():
         # rliable hands its RandomState to arch, which now asks for it under another name
         warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
