@@ -221,3 +221,32 @@ def test_stacked_seeds_in_a_sweep_train_the_seeds_of_a_condition_together(tmp_pa
     for r in none_runs:
         assert _metrics(r.folder) == _metrics(tmp_path / r.id)
     assert main([*args, "--stack-seeds", "0"]) == 2  # a user error, in one line
+
+
+def test_bootstrap_intervals_are_remade_exactly_and_leave_numpys_stream_alone():
+    """rliable draws its resamples from numpy's global stream: each call seeds it, then puts
+    the caller's stream back."""
+    import numpy as np
+
+    pytest.importorskip("rliable")
+    from rliable import metrics as rmetrics
+
+    from adapters.experiments.report import interval_estimates
+
+    finals = {"run": np.array([963.0, 397.0, 325.0, 477.0, 1366.0])[:, None]}
+
+    def iqm(x):
+        return np.array([rmetrics.aggregate_iqm(x)])
+
+    np.random.seed(7)
+    expected_draw = np.random.rand()
+    np.random.seed(7)
+    intervals = [interval_estimates(finals, iqm, reps=500)[1]["run"] for _ in range(4)]
+    assert np.random.rand() == expected_draw
+    assert all(np.array_equal(i, intervals[0]) for i in intervals)
+    low, high = intervals[0][:, 0]
+    assert 325.0 <= low < rmetrics.aggregate_iqm(finals["run"]) < high <= 1366.0
+    pair = {"p": (finals["run"], finals["run"] + 100.0)}
+    improvements = [interval_estimates(pair, rmetrics.probability_of_improvement)[1]["p"]]
+    improvements.append(interval_estimates(pair, rmetrics.probability_of_improvement)[1]["p"])
+    assert np.array_equal(improvements[0], improvements[1])

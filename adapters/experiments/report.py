@@ -28,6 +28,8 @@ __all__ = ["Condition", "ema", "interval_estimates", "load_conditions", "write_r
 
 EMA_SPAN = 10
 """The smoothing of the curves: an exponential moving average over 10 evaluations."""
+BOOTSTRAP_SEED = 0
+"""The seed of every bootstrap resampling, so that a report is remade exactly."""
 
 
 @dataclass
@@ -249,14 +251,23 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
 
 def interval_estimates(scores: Any, func: Any, reps: int = 2000) -> tuple[Any, Any]:
     """rliable's ``get_interval_estimates``: point estimates and stratified-bootstrap 95%
-    intervals, from a fixed resampling stream, so that a report is remade exactly."""
+    intervals, from a fixed resampling stream, so that a report is remade exactly.
+
+    rliable's stratified bootstraps draw their resamples from numpy's global stream whatever
+    ``random_state`` says, so that stream is seeded for the call and then put back as it was.
+    """
     rly = require("rliable.library", "experiments", "Bootstrap confidence intervals")
-    with warnings.catch_warnings():
-        # rliable hands its RandomState to arch, which now asks for it under another name
-        warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
-        return rly.get_interval_estimates(
-            scores, func, reps=reps, random_state=np.random.RandomState(0)
-        )
+    caller_stream = np.random.get_state()
+    np.random.seed(BOOTSTRAP_SEED)
+    try:
+        with warnings.catch_warnings():
+            # rliable hands its RandomState to arch, which now asks for it under another name
+            warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
+            return rly.get_interval_estimates(
+                scores, func, reps=reps, random_state=np.random.RandomState(BOOTSTRAP_SEED)
+            )
+    finally:
+        np.random.set_state(caller_stream)
 
 
 def _thousands() -> Any:
