@@ -60,6 +60,8 @@ EVAL_SEED = 100_000
 """Evaluation episodes are reset with seeds ``EVAL_SEED, EVAL_SEED + 1, ...``."""
 FIXED_POINTS = 5
 """The report's table of return during training has at most this many steps."""
+EPISODE_COLUMNS = ("eval_length", "eval_x_distance")
+"""What a saved policy's evaluation records beside its return (older results lack them)."""
 RESULT_FILES = ("metrics.csv", "run.json")
 """A finished run's results; the rest of its folder (checkpoints, policies) stays under --out."""
 
@@ -204,8 +206,21 @@ def evaluate(run: ParityRun, files: dict[int, Path]) -> list[dict[str, float]]:
         measured = measure_advisor(
             advisor, lambda: gym.make(run.env_id), episodes=run.eval_episodes, seed=EVAL_SEED
         )
-        rows.append({"step": step, "eval_return": measured["return"]})
+        row = {"step": step, "eval_return": measured["return"], "eval_length": measured["length"]}
+        if "x_distance" in measured:  # how far the body went: a fall and a hop can score alike
+            row["eval_x_distance"] = measured["x_distance"]
+        rows.append(row)
     return rows
+
+
+def _write_metrics(run: ParityRun, rows: list[dict[str, float]]) -> None:
+    metrics = run.folder / "metrics.csv"
+    partial = metrics.with_suffix(".partial")
+    with partial.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    partial.replace(metrics)
 
 
 def run_one(run: ParityRun, into: Path) -> str:
@@ -223,17 +238,43 @@ def run_one(run: ParityRun, into: Path) -> str:
         warnings.simplefilter("ignore")  # SB3's and MuJoCo's notices; the numbers are the point
         files, train_seconds = (train_ours if run.library == "ours" else train_sb3)(run)
     rows = evaluate(run, files)
-    partial = metrics.with_suffix(".partial")
-    with partial.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=["step", "eval_return"])
-        writer.writeheader()
-        writer.writerows(rows)
     (run.folder / "run.json").write_text(
         json.dumps({"train_seconds": round(train_seconds, 1), "hyperparameters": HYPERPARAMETERS})
         + "\n"
     )
-    partial.replace(metrics)
+    _write_metrics(run, rows)  # last: its presence marks the run done
     return "done"
+
+
+def reevaluate(run: ParityRun, into: Path) -> str:
+    """Evaluate a finished run's saved policies again, as :func:`evaluate` does now.
+
+    For results recorded before ``evaluate`` kept a column: the returns must come out as
+    recorded (the evaluation is deterministic), or nothing is rewritten. ``"reevaluated"``,
+    or ``"skipped"`` when the run is not finished.
+    """
+    import torch
+
+    recorded = run.folder / "metrics.csv"
+    if not recorded.exists():
+        recorded = run.published(into) / "metrics.csv"
+    if not recorded.exists():
+        return "skipped"
+    torch.set_num_threads(1)
+    stem = "student_step{}.safetensors" if run.library == "ours" else "model_step{}.zip"
+    files = {s: run.folder / "train" / stem.format(s) for s in run.snapshots}
+    missing = [str(path) for path in files.values() if not path.exists()]
+    if missing:
+        raise FileNotFoundError(f"saved policies are gone: {', '.join(missing)}")
+    rows = evaluate(run, files)
+    steps, returns = _read(recorded.parent)
+    again = np.array([row["eval_return"] for row in rows])
+    if steps.tolist() != [row["step"] for row in rows] or not np.array_equal(returns, again):
+        raise ValueError(f"{recorded}: the returns evaluated again differ from those recorded")
+    if not (run.folder / "run.json").exists():
+        shutil.copyfile(recorded.parent / "run.json", run.folder / "run.json")
+    _write_metrics(run, rows)
+    return "reevaluated"
 
 
 def publish(out: Path, into: Path) -> None:
@@ -248,11 +289,12 @@ def publish(out: Path, into: Path) -> None:
             shutil.copyfile(metrics.parent / name, target / name)
 
 
-def _read(folder: Path) -> tuple[np.ndarray, np.ndarray]:
+def _read(folder: Path, column: str = "eval_return") -> tuple[np.ndarray, np.ndarray]:
+    """A run's steps and one column of its ``metrics.csv`` (NaN where it was not recorded)."""
     rows = list(csv.DictReader((folder / "metrics.csv").open()))
     return (
         np.array([float(r["step"]) for r in rows]),
-        np.array([float(r["eval_return"]) for r in rows]),
+        np.array([float(r.get(column) or "nan") for r in rows]),
     )
 
 
@@ -263,11 +305,14 @@ def report(into: Path, last: int) -> Path:
     from adapters.experiments.report import interval_estimates
 
     found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
+    episodes: dict[tuple[str, str, str], list[tuple[float, float]]] = {}
     seconds: dict[tuple[str, str, str], list[float]] = {}
     seeds: set[int] = set()
     for metrics in sorted(into.glob("*/*/*/seed*/metrics.csv")):
         env_id, algorithm, library = metrics.parts[-5:-2]
         found.setdefault((env_id, algorithm, library), []).append(_read(metrics.parent))
+        length, distance = (_read(metrics.parent, c)[1][-last:].mean() for c in EPISODE_COLUMNS)
+        episodes.setdefault((env_id, algorithm, library), []).append((length, distance))
         info = json.loads((metrics.parent / "run.json").read_text())
         seconds.setdefault((env_id, algorithm, library), []).append(info["train_seconds"])
         seeds.add(int(metrics.parent.name.removeprefix("seed")))
@@ -319,6 +364,16 @@ def report(into: Path, last: int) -> Path:
         "| task | algorithm | library | " + " | ".join(f"{q:,.0f}" for q in points) + " |",
         "|---|---|---|" + "---|" * len(points),
     ]
+    how_far = [
+        "",
+        "What the final policies do, per seed, over the same evaluations as the final return: "
+        "the mean episode length in steps, and the distance the body moved forward (final "
+        "minus initial `x_position`, where the task reports it); a fall and a hop can score "
+        "alike.",
+        "",
+        "| task | algorithm | library | episode length | forward distance |",
+        "|---|---|---|---|---|",
+    ]
     for env_id, algorithm in tasks:
         runs = {
             lib: found[(env_id, algorithm, lib)]
@@ -350,11 +405,19 @@ def report(into: Path, last: int) -> Path:
             )
             cells = " | ".join(at_q[lib] for at_q in at_step)
             by_step.append(f"| {env_id} | {algorithm} | {lib} | {cells} |")
-    lines += [*by_step, "", "![learning curves](curves.png)", ""]
+            per_seed_episodes = episodes[(env_id, algorithm, lib)]
+            length = ", ".join(_cell(x, ".0f") for x, _ in per_seed_episodes)
+            distance = ", ".join(_cell(x, ".2f") for _, x in per_seed_episodes)
+            how_far.append(f"| {env_id} | {algorithm} | {lib} | {length} | {distance} |")
+    lines += [*by_step, *how_far, "", "![learning curves](curves.png)", ""]
     _plot(found, tasks, into / "curves.png")
     path = into / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _cell(x: float, spec: str) -> str:
+    return "-" if np.isnan(x) else format(x, spec)
 
 
 def _plot(found: dict[Any, Any], tasks: list[tuple[str, str]], path: Path) -> None:
@@ -403,6 +466,11 @@ def main() -> None:
         help="where finished runs' results and the report go (default: --out)",
     )
     parser.add_argument("--report-only", action="store_true")
+    parser.add_argument(
+        "--reevaluate",
+        action="store_true",
+        help="evaluate finished runs' saved policies again (under --out) instead of training",
+    )
     args = parser.parse_args()
     runs = [
         ParityRun(
@@ -426,7 +494,8 @@ def main() -> None:
         start = time.perf_counter()
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=args.jobs, mp_context=context) as pool:
-            futures = {pool.submit(run_one, run, into): run for run in runs}
+            work = reevaluate if args.reevaluate else run_one
+            futures = {pool.submit(work, run, into): run for run in runs}
             for future in as_completed(futures):
                 folder = futures[future].folder
                 try:

@@ -38,8 +38,9 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     returns = {}
     for library in ("ours", "sb3"):
         rows = (published / f"Pendulum-v1/td3/{library}/seed0/metrics.csv").read_text()
-        assert rows.splitlines()[0] == "step,eval_return"
+        assert rows.splitlines()[0] == "step,eval_return,eval_length"  # Pendulum has no x
         assert [line.split(",")[0] for line in rows.splitlines()[1:]] == ["600", "1200"]
+        assert [line.split(",")[2] for line in rows.splitlines()[1:]] == ["200.0", "200.0"]
         returns[library] = [float(line.split(",")[1]) for line in rows.splitlines()[1:]]
     report = (published / "report.md").read_text()
     assert (
@@ -50,6 +51,7 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     for library, (at_600, at_1200) in returns.items():  # one seed: its IQM and CI are its value
         cells = [f"{x:.0f} [{x:.0f}, {x:.0f}]" for x in (at_600, at_1200)]
         assert f"| Pendulum-v1 | td3 | {library} | {' | '.join(cells)} |" in report
+    assert "| Pendulum-v1 | td3 | sb3 | 200 | - |" in report  # episode length, no distance
     assert (published / "curves.png").read_bytes()[:4] == b"\x89PNG"
     again = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert again.stdout.count("skipped:") == 2  # resumable: finished runs are not redone
@@ -59,6 +61,35 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     assert failing.returncode == 1 and "2 run(s) failed" in failing.stderr
     assert failing.stdout.count("skipped:") == 2 and failing.stdout.count("failed: ") == 2
     assert "report:" in failing.stdout  # the runs that failed do not hide the others
+
+
+def test_reevaluating_fills_in_columns_only_when_the_returns_come_out_as_recorded(tmp_path):
+    command = [sys.executable, str(SCRIPT), "--envs", "Pendulum-v1", "--algorithms", "td3"]
+    command += ["--steps", "1100", "--snapshot-every", "550", "--eval-episodes", "2"]
+    command += ["--seeds", "3", "--libraries", "sb3", "--jobs", "1", "--last", "1"]
+    command += ["--out", str(tmp_path)]
+
+    def run(*extra: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([*command, *extra], capture_output=True, text=True, timeout=600)
+
+    assert run().returncode == 0
+    metrics = tmp_path / "Pendulum-v1/td3/sb3/seed3/metrics.csv"
+    report = tmp_path / "report.md"
+    complete = metrics.read_text()
+    older = "".join(line.rsplit(",", 1)[0] + "\n" for line in complete.splitlines())
+    metrics.write_text(older)  # as recorded before the episode length was kept
+    assert run("--report-only").returncode == 0
+    assert "| Pendulum-v1 | td3 | sb3 | - | - |" in report.read_text()
+    again = run("--reevaluate")
+    assert again.returncode == 0 and "reevaluated: " in again.stdout, again.stderr
+    assert metrics.read_text() == complete
+    assert "| Pendulum-v1 | td3 | sb3 | 200 | - |" in report.read_text()
+    step, recorded, _ = complete.splitlines()[1].split(",")
+    tampered = complete.replace(f"{step},{recorded},", f"{step},{float(recorded) + 1},")
+    metrics.write_text(tampered)
+    refused = run("--reevaluate")
+    assert refused.returncode == 1 and "differ from those recorded" in refused.stdout
+    assert metrics.read_text() == tampered  # nothing rewritten
 
 
 def test_the_parity_sweep_spec_trains_what_the_benchmark_trains(tmp_path):
