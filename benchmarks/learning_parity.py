@@ -85,6 +85,12 @@ class ParityRun:
     def snapshots(self) -> list[int]:
         return list(range(self.snapshot_every, self.steps + 1, self.snapshot_every))
 
+    @property
+    def saved_policies(self) -> dict[int, Path]:
+        """The file of the policy saved at each snapshot step (the trainer's or SB3's name)."""
+        name = "student_step{}.safetensors" if self.library == "ours" else "model_step{}.zip"
+        return {s: self.folder / "train" / name.format(s) for s in self.snapshots}
+
     def published(self, into: Path) -> Path:
         """The folder under ``into`` that holds this run's ``RESULT_FILES`` once it is done."""
         return into / self.folder.relative_to(self.root)
@@ -126,20 +132,19 @@ def ours_config(run: ParityRun) -> TrainConfig:
     )
 
 
-def train_ours(run: ParityRun) -> tuple[dict[int, Path], float]:
-    """Train advice-gym's learner; its policy file at each snapshot step, and the seconds.
+def train_ours(run: ParityRun) -> float:
+    """Train advice-gym's learner, saving ``run.saved_policies``; the seconds it took.
 
     A run stopped part-way resumes from its checkpoint; the seconds cover every sitting.
     """
     from advice_gym.algorithms import Trainer
 
     result = Trainer(ours_config(run), []).run()
-    files = {s: run.folder / "train" / f"student_step{s}.safetensors" for s in run.snapshots}
-    return files, result.train_seconds
+    return result.train_seconds
 
 
-def train_sb3(run: ParityRun) -> tuple[dict[int, Path], float]:
-    """Train Stable-Baselines3's learner; its model zip at each snapshot step, and the seconds.
+def train_sb3(run: ParityRun) -> float:
+    """Train Stable-Baselines3's learner, saving ``run.saved_policies``; the seconds it took.
 
     A run stopped part-way starts again from the beginning.
     """
@@ -151,7 +156,7 @@ def train_sb3(run: ParityRun) -> tuple[dict[int, Path], float]:
     hp = HYPERPARAMETERS
     env = gym.make(run.env_id)
     act_size = int(np.prod(env.action_space.shape or ()))
-    files = {s: run.folder / "train" / f"model_step{s}.zip" for s in run.snapshots}
+    files = run.saved_policies
 
     class Snapshots(BaseCallback):
         def _on_step(self) -> bool:
@@ -184,7 +189,7 @@ def train_sb3(run: ParityRun) -> tuple[dict[int, Path], float]:
     (run.folder / "train").mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     model.learn(run.steps, callback=Snapshots())
-    return files, time.perf_counter() - start
+    return time.perf_counter() - start
 
 
 def evaluate(run: ParityRun, files: dict[int, Path]) -> list[dict[str, float]]:
@@ -236,8 +241,8 @@ def run_one(run: ParityRun, into: Path) -> str:
     torch.set_num_threads(1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's and MuJoCo's notices; the numbers are the point
-        files, train_seconds = (train_ours if run.library == "ours" else train_sb3)(run)
-    rows = evaluate(run, files)
+        train_seconds = (train_ours if run.library == "ours" else train_sb3)(run)
+    rows = evaluate(run, run.saved_policies)
     (run.folder / "run.json").write_text(
         json.dumps({"train_seconds": round(train_seconds, 1), "hyperparameters": HYPERPARAMETERS})
         + "\n"
@@ -261,8 +266,7 @@ def reevaluate(run: ParityRun, into: Path) -> str:
     if not recorded.exists():
         return "skipped"
     torch.set_num_threads(1)
-    stem = "student_step{}.safetensors" if run.library == "ours" else "model_step{}.zip"
-    files = {s: run.folder / "train" / stem.format(s) for s in run.snapshots}
+    files = run.saved_policies
     missing = [str(path) for path in files.values() if not path.exists()]
     if missing:
         raise FileNotFoundError(f"saved policies are gone: {', '.join(missing)}")
@@ -368,8 +372,8 @@ def report(into: Path, last: int) -> Path:
         "",
         "What the final policies do, per seed, over the same evaluations as the final return: "
         "the mean episode length in steps, and the distance the body moved forward (final "
-        "minus initial `x_position`, where the task reports it); a fall and a hop can score "
-        "alike.",
+        "minus initial `x_position`, where the task reports it): standing still, a lunge "
+        "and a hop can score alike.",
         "",
         "| task | algorithm | library | episode length | forward distance |",
         "|---|---|---|---|---|",
