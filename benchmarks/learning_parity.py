@@ -1,7 +1,7 @@
 """Learning parity: advice-gym's DDPG and TD3 against Stable-Baselines3's, same hyperparameters.
 
-Both libraries train with the hyperparameters of ``HYPERPARAMETERS`` (SB3's TD3 defaults, and
-DDPG as TD3 with one critic, no policy delay and no target smoothing, as SB3 defines it), on
+Both libraries train with the same :func:`hyperparameters` (SB3's TD3 defaults, and DDPG as
+TD3 with one critic, no policy delay and no target smoothing, as SB3 defines it), on
 each task and seed. Policies are saved at fixed steps during training (ours as the trainer's
 student snapshots, SB3's with ``model.save``) and every one is evaluated afterwards by the
 same function: :func:`adapters.source_tasks.measure.measure_advisor`, deterministic, on the
@@ -39,6 +39,8 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 if TYPE_CHECKING:
+    from stable_baselines3 import TD3
+
     from advice_gym.algorithms import TrainConfig
 
 HYPERPARAMETERS: dict[str, Any] = {
@@ -50,10 +52,14 @@ HYPERPARAMETERS: dict[str, Any] = {
     "gamma": 0.99,
     "learning_starts": 1000,  # uniform random actions first, in both libraries
     "exploration_noise": 0.1,  # Gaussian std, in units of half the action range
-    "target_policy_noise": 0.2,  # TD3 only
+    "target_policy_noise": 0.2,
     "target_noise_clip": 0.5,
-    "policy_delay": 2,  # TD3 only; DDPG: 1
+    "policy_delay": 2,
+    "n_critics": 2,
 }
+"""TD3's hyperparameters; :func:`hyperparameters` gives each algorithm's."""
+DDPG_CHANGES: dict[str, Any] = {"n_critics": 1, "policy_delay": 1, "target_policy_noise": 0.0}
+"""DDPG as SB3 defines it: TD3 with one critic, no policy delay and no target smoothing."""
 LIBRARIES = ("ours", "sb3")
 ALGORITHMS = ("ddpg", "td3")
 EVAL_SEED = 100_000
@@ -64,6 +70,11 @@ EPISODE_COLUMNS = ("eval_length", "eval_x_distance")
 """What a saved policy's evaluation records beside its return (older results lack them)."""
 RESULT_FILES = ("metrics.csv", "run.json")
 """A finished run's results; the rest of its folder (checkpoints, policies) stays under --out."""
+
+
+def hyperparameters(algorithm: str) -> dict[str, Any]:
+    """What a run of ``algorithm`` trains with, in both libraries, as its ``run.json`` records."""
+    return {**HYPERPARAMETERS, **(DDPG_CHANGES if algorithm == "ddpg" else {})}
 
 
 @dataclass(frozen=True)
@@ -97,11 +108,10 @@ class ParityRun:
 
 
 def ours_config(run: ParityRun) -> TrainConfig:
-    """advice-gym's configuration of ``run``: ``HYPERPARAMETERS`` in the trainer's keys."""
+    """advice-gym's configuration of ``run``: its :func:`hyperparameters` in the trainer's keys."""
     from advice_gym.algorithms import load_config
 
-    hp = HYPERPARAMETERS
-    td3 = run.algorithm == "td3"
+    hp = hyperparameters(run.algorithm)
     return load_config(
         overrides={
             "env_id": run.env_id,
@@ -124,10 +134,10 @@ def ours_config(run: ParityRun) -> TrainConfig:
             "agent.gamma": hp["gamma"],
             "agent.warmup_steps": hp["learning_starts"],
             "agent.exploration_noise": hp["exploration_noise"],
-            "agent.target_policy_noise": hp["target_policy_noise"] if td3 else 0.0,
+            "agent.target_policy_noise": hp["target_policy_noise"],
             "agent.target_noise_clip": hp["target_noise_clip"],
-            "agent.policy_delay": hp["policy_delay"] if td3 else 1,
-            "agent.n_critics": 2 if td3 else 1,
+            "agent.policy_delay": hp["policy_delay"],
+            "agent.n_critics": hp["n_critics"],
         }
     )
 
@@ -143,29 +153,20 @@ def train_ours(run: ParityRun) -> float:
     return result.train_seconds
 
 
-def train_sb3(run: ParityRun) -> float:
-    """Train Stable-Baselines3's learner, saving ``run.saved_policies``; the seconds it took.
+def sb3_model(run: ParityRun) -> TD3:
+    """Stable-Baselines3's learner for ``run``, untrained: its :func:`hyperparameters`.
 
-    A run stopped part-way starts again from the beginning.
+    DDPG is SB3's ``TD3`` with ``DDPG_CHANGES``. That is ``stable_baselines3.DDPG``, which
+    removes the target smoothing by clipping its noise to 0 where this sets the noise to 0.
     """
     import gymnasium as gym
     import stable_baselines3 as sb3
-    from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.noise import NormalActionNoise
 
-    hp = HYPERPARAMETERS
+    hp = hyperparameters(run.algorithm)
     env = gym.make(run.env_id)
     act_size = int(np.prod(env.action_space.shape or ()))
-    files = run.saved_policies
-
-    class Snapshots(BaseCallback):
-        def _on_step(self) -> bool:
-            if self.num_timesteps in files:
-                self.model.save(files[self.num_timesteps])
-            return True
-
-    td3 = run.algorithm == "td3"
-    model = sb3.TD3(
+    return sb3.TD3(
         "MlpPolicy",
         env,
         learning_rate=hp["learning_rate"],
@@ -179,13 +180,31 @@ def train_sb3(run: ParityRun) -> float:
         action_noise=NormalActionNoise(
             np.zeros(act_size), hp["exploration_noise"] * np.ones(act_size)
         ),
-        policy_delay=hp["policy_delay"] if td3 else 1,
-        target_policy_noise=hp["target_policy_noise"] if td3 else 0.0,
+        policy_delay=hp["policy_delay"],
+        target_policy_noise=hp["target_policy_noise"],
         target_noise_clip=hp["target_noise_clip"],
-        policy_kwargs={"net_arch": list(hp["hidden_sizes"]), "n_critics": 2 if td3 else 1},
+        policy_kwargs={"net_arch": list(hp["hidden_sizes"]), "n_critics": hp["n_critics"]},
         seed=run.seed,
         device="cpu",
     )
+
+
+def train_sb3(run: ParityRun) -> float:
+    """Train Stable-Baselines3's learner, saving ``run.saved_policies``; the seconds it took.
+
+    A run stopped part-way starts again from the beginning.
+    """
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    files = run.saved_policies
+
+    class Snapshots(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps in files:
+                self.model.save(files[self.num_timesteps])
+            return True
+
+    model = sb3_model(run)
     (run.folder / "train").mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     model.learn(run.steps, callback=Snapshots())
@@ -244,7 +263,12 @@ def run_one(run: ParityRun, into: Path) -> str:
         train_seconds = (train_ours if run.library == "ours" else train_sb3)(run)
     rows = evaluate(run, run.saved_policies)
     (run.folder / "run.json").write_text(
-        json.dumps({"train_seconds": round(train_seconds, 1), "hyperparameters": HYPERPARAMETERS})
+        json.dumps(
+            {
+                "train_seconds": round(train_seconds, 1),
+                "hyperparameters": hyperparameters(run.algorithm),
+            }
+        )
         + "\n"
     )
     _write_metrics(run, rows)  # last: its presence marks the run done

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -29,6 +31,12 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     assert not (published / "Pendulum-v1/td3/sb3").exists()
     ours = published / "Pendulum-v1/td3/ours/seed0"
     assert sorted(f.name for f in ours.iterdir()) == ["metrics.csv", "run.json"]
+    recorded = json.loads((ours / "run.json").read_text())["hyperparameters"]
+    assert (recorded["n_critics"], recorded["policy_delay"], recorded["target_policy_noise"]) == (
+        2,
+        2,
+        0.2,
+    )
     # A fresh --out resumes from what was published: ours is not trained again.
     command += ["--out", str(tmp_path / "second")]
     done = subprocess.run(command, capture_output=True, text=True, timeout=600)
@@ -92,11 +100,30 @@ def test_reevaluating_fills_in_columns_only_when_the_returns_come_out_as_recorde
     assert metrics.read_text() == tampered  # nothing rewritten
 
 
+def test_both_libraries_train_ddpg_as_td3_without_its_three_changes(tmp_path):
+    benchmark = runpy.run_path(str(SCRIPT), run_name="learning_parity_script")
+    td3, ddpg = (benchmark["hyperparameters"](a) for a in ("td3", "ddpg"))
+    assert {k for k in td3 if td3[k] != ddpg[k]} == {
+        "n_critics",
+        "policy_delay",
+        "target_policy_noise",
+    }
+    for algorithm, hp in (("td3", td3), ("ddpg", ddpg)):
+        run = benchmark["ParityRun"]("Pendulum-v1", algorithm, "ours", 0, 2000, 1000, 1, tmp_path)
+        agent = benchmark["ours_config"](run).agent
+        sb3 = benchmark["sb3_model"](run)
+        trained = [
+            (agent.n_critics, agent.policy_delay, agent.target_policy_noise),
+            (sb3.critic.n_critics, sb3.policy_delay, sb3.target_policy_noise),
+        ]
+        assert trained == [(hp["n_critics"], hp["policy_delay"], hp["target_policy_noise"])] * 2
+        assert (agent.batch_size, sb3.batch_size) == (hp["batch_size"],) * 2
+    assert ddpg["n_critics"] == ddpg["policy_delay"] == 1 and ddpg["target_policy_noise"] == 0
+
+
 def test_the_parity_sweep_spec_trains_what_the_benchmark_trains(tmp_path):
     """``experiments/learning-parity.yaml`` is our side of the benchmark: the same runs with the
     same task, seed, length and learner settings."""
-    import runpy
-
     from adapters.experiments.runner import run_one
     from adapters.experiments.spec import load_spec
     from advice_gym.algorithms import load_config
