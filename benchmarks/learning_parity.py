@@ -375,7 +375,8 @@ def report(into: Path, last: int) -> Path:
         "",
         "Final return per seed: the mean of the evaluations of the last "
         f"{last} saved policies (each deterministic, on the same evaluation seeds). IQM over "
-        "seeds with a stratified-bootstrap 95% CI; P(ours > SB3) with its CI (rliable).",
+        "seeds with a stratified-bootstrap 95% CI; P(ours > SB3) with its CI (rliable), "
+        "once each library has two seeds.",
         "",
         "| task | algorithm | library | seeds | final per seed | final, mean ± std | "
         "IQM [95% CI] | P(ours > SB3) | train minutes per run |",
@@ -410,8 +411,8 @@ def report(into: Path, last: int) -> Path:
         }
         finals = {lib: np.array([ret[-last:].mean() for _, ret in r]) for lib, r in runs.items()}
         final_iqm = iqm_with_interval(finals)
-        better = "-"
-        if len(finals) == 2:
+        better = "-"  # a comparison needs at least two seeds of each library
+        if len(finals) == 2 and min(map(len, finals.values())) >= 2:
             p, ci = interval_estimates(
                 {"p": (finals["ours"][:, None], finals["sb3"][:, None])},
                 rmetrics.probability_of_improvement,

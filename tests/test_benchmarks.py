@@ -100,6 +100,27 @@ def test_reevaluating_fills_in_columns_only_when_the_returns_come_out_as_recorde
     assert metrics.read_text() == tampered  # nothing rewritten
 
 
+def test_the_report_compares_libraries_only_with_two_seeds_of_each(tmp_path):
+    benchmark = runpy.run_path(str(SCRIPT), run_name="learning_parity_script")
+    finals = {"ours": [10.0, 20.0, 30.0], "sb3": [5.0, 15.0]}  # P(ours > SB3) = 5 / 6
+    for library, returns in finals.items():
+        for seed, final in enumerate(returns):
+            folder = tmp_path / f"Hopper-v5/td3/{library}/seed{seed}"
+            folder.mkdir(parents=True)
+            rows = [f"{step},{final - 100 + step},50.0,1.5" for step in (10, 20, 100)]
+            metrics = "step,eval_return,eval_length,eval_x_distance\n" + "\n".join(rows)
+            (folder / "metrics.csv").write_text(metrics + "\n")
+            (folder / "run.json").write_text(json.dumps({"train_seconds": 60.0}))
+    report = benchmark["report"](tmp_path, 1).read_text()
+    assert "| Hopper-v5 | td3 | ours | 3 | 10, 20, 30 | 20 ± 8 | 20 [10, 30] | 0.83 [" in report
+    assert "| Hopper-v5 | td3 | sb3 | 2 | 5, 15 | 10 ± 5 | 10 [5, 15] |  | 1.0 |" in report
+    for seed in (1, 2):  # one seed of ours left: no comparison
+        for name in ("metrics.csv", "run.json"):
+            (tmp_path / f"Hopper-v5/td3/ours/seed{seed}/{name}").unlink()
+    report = benchmark["report"](tmp_path, 1).read_text()
+    assert "| Hopper-v5 | td3 | ours | 1 | 10 | 10 ± 0 | 10 [10, 10] | - | 1.0 |" in report
+
+
 def test_both_libraries_train_ddpg_as_td3_without_its_three_changes(tmp_path):
     benchmark = runpy.run_path(str(SCRIPT), run_name="learning_parity_script")
     td3, ddpg = (benchmark["hyperparameters"](a) for a in ("td3", "ddpg"))
