@@ -28,6 +28,8 @@ import argparse
 import csv
 import json
 import multiprocessing
+import os
+import platform
 import shutil
 import time
 import warnings
@@ -68,6 +70,8 @@ FIXED_POINTS = 5
 """The report's table of return during training has at most this many steps."""
 EPISODE_COLUMNS = ("eval_length", "eval_x_distance")
 """What a saved policy's evaluation records beside its return (older results lack them)."""
+UNRECORDED = "not recorded"
+"""The machine of a ``run.json`` written before runs recorded it."""
 RESULT_FILES = ("metrics.csv", "run.json")
 """A finished run's results; the rest of its folder (checkpoints, policies) stays under --out."""
 
@@ -75,6 +79,25 @@ RESULT_FILES = ("metrics.csv", "run.json")
 def hyperparameters(algorithm: str) -> dict[str, Any]:
     """What a run of ``algorithm`` trains with, in both libraries, as its ``run.json`` records."""
     return {**HYPERPARAMETERS, **(DDPG_CHANGES if algorithm == "ddpg" else {})}
+
+
+def machine() -> str:
+    """The processor this process runs on, as a run's ``run.json`` records it.
+
+    The CPU's name with its model number (two virtual machines can share a name and differ
+    2x in speed) and the number of cores.
+    """
+    cpu: dict[str, str] = {}
+    try:
+        cpuinfo = Path("/proc/cpuinfo").read_text()
+    except OSError:  # not Linux
+        cpuinfo = ""
+    for line in cpuinfo.splitlines():
+        key, _, value = line.partition(":")
+        cpu.setdefault(key.strip(), value.strip())  # the first processor's fields
+    name = cpu.get("model name") or platform.processor() or platform.machine()
+    model = f", model {cpu['model']}" if "model" in cpu else ""
+    return f"{name}{model}, {os.cpu_count()} cores"
 
 
 @dataclass(frozen=True)
@@ -266,6 +289,7 @@ def run_one(run: ParityRun, into: Path) -> str:
         json.dumps(
             {
                 "train_seconds": round(train_seconds, 1),
+                "machine": machine(),
                 "hyperparameters": hyperparameters(run.algorithm),
             }
         )
@@ -334,7 +358,7 @@ def report(into: Path, last: int) -> Path:
 
     found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
     episodes: dict[tuple[str, str, str], list[tuple[float, float]]] = {}
-    seconds: dict[tuple[str, str, str], list[float]] = {}
+    seconds: dict[tuple[str, str, str, str], list[float]] = {}  # by machine as well
     seeds: set[int] = set()
     for metrics in sorted(into.glob("*/*/*/seed*/metrics.csv")):
         env_id, algorithm, library = metrics.parts[-5:-2]
@@ -342,7 +366,10 @@ def report(into: Path, last: int) -> Path:
         length, distance = (_read(metrics.parent, c)[1][-last:].mean() for c in EPISODE_COLUMNS)
         episodes.setdefault((env_id, algorithm, library), []).append((length, distance))
         info = json.loads((metrics.parent / "run.json").read_text())
-        seconds.setdefault((env_id, algorithm, library), []).append(info["train_seconds"])
+        machine_name = info.get("machine", UNRECORDED)
+        seconds.setdefault((env_id, algorithm, library, machine_name), []).append(
+            info["train_seconds"]
+        )
         seeds.add(int(metrics.parent.name.removeprefix("seed")))
     if not found:
         raise SystemExit(f"{into}: no finished run")
@@ -379,8 +406,8 @@ def report(into: Path, last: int) -> Path:
         "once each library has two seeds.",
         "",
         "| task | algorithm | library | seeds | final per seed | final, mean ± std | "
-        "IQM [95% CI] | P(ours > SB3) | train minutes per run |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "IQM [95% CI] | P(ours > SB3) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     saved = sorted(set.intersection(*(set(st.tolist()) for r in found.values() for st, _ in r)))
     stride = -(-len(saved) // FIXED_POINTS)  # at most FIXED_POINTS columns, the last step last
@@ -425,12 +452,11 @@ def report(into: Path, last: int) -> Path:
             for q in points
         ]
         for lib, f in finals.items():
-            minutes = np.mean(seconds[(env_id, algorithm, lib)]) / 60
             per_seed = ", ".join(f"{x:.0f}" for x in f)
             lines.append(
                 f"| {env_id} | {algorithm} | {lib} | {len(f)} | {per_seed} | "
                 f"{f.mean():.0f} ± {f.std():.0f} | {final_iqm[lib]} | "
-                f"{better if lib == 'ours' else ''} | {minutes:.1f} |"
+                f"{better if lib == 'ours' else ''} |"
             )
             cells = " | ".join(at_q[lib] for at_q in at_step)
             by_step.append(f"| {env_id} | {algorithm} | {lib} | {cells} |")
@@ -438,7 +464,20 @@ def report(into: Path, last: int) -> Path:
             length = ", ".join(_cell(x, ".0f") for x, _ in per_seed_episodes)
             distance = ", ".join(_cell(x, ".2f") for _, x in per_seed_episodes)
             how_far.append(f"| {env_id} | {algorithm} | {lib} | {length} | {distance} |")
-    lines += [*by_step, *how_far, "", "![learning curves](curves.png)", ""]
+    timing = [
+        "",
+        "Training time of a run, by the machine it trained on (as its `run.json` records; "
+        "the time of every sitting of a resumed run), with whatever else ran beside it.",
+        "",
+        "| task | algorithm | library | machine | runs | train minutes, per run in seed order |",
+        "|---|---|---|---|---|---|",
+    ]
+    for (env_id, algorithm, lib, machine_name), times in sorted(seconds.items()):
+        minutes = ", ".join(f"{t / 60:.1f}" for t in times)
+        timing.append(
+            f"| {env_id} | {algorithm} | {lib} | {machine_name} | {len(times)} | {minutes} |"
+        )
+    lines += [*by_step, *how_far, *timing, "", "![learning curves](curves.png)", ""]
     _plot(found, tasks, into / "curves.png")
     path = into / "report.md"
     path.write_text("\n".join(lines))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import runpy
 import subprocess
 import sys
@@ -31,7 +32,10 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     assert not (published / "Pendulum-v1/td3/sb3").exists()
     ours = published / "Pendulum-v1/td3/ours/seed0"
     assert sorted(f.name for f in ours.iterdir()) == ["metrics.csv", "run.json"]
-    recorded = json.loads((ours / "run.json").read_text())["hyperparameters"]
+    record = json.loads((ours / "run.json").read_text())
+    assert record["machine"] == runpy.run_path(str(SCRIPT), run_name="parity")["machine"]()
+    assert record["machine"].endswith(f", {os.cpu_count()} cores")
+    recorded = record["hyperparameters"]
     assert (recorded["n_critics"], recorded["policy_delay"], recorded["target_policy_noise"]) == (
         2,
         2,
@@ -110,15 +114,22 @@ def test_the_report_compares_libraries_only_with_two_seeds_of_each(tmp_path):
             rows = [f"{step},{final - 100 + step},50.0,1.5" for step in (10, 20, 100)]
             metrics = "step,eval_return,eval_length,eval_x_distance\n" + "\n".join(rows)
             (folder / "metrics.csv").write_text(metrics + "\n")
-            (folder / "run.json").write_text(json.dumps({"train_seconds": 60.0}))
+            (folder / "run.json").write_text(json.dumps({"train_seconds": 60.0 * (seed + 1)}))
+    record = tmp_path / "Hopper-v5/td3/ours/seed2/run.json"  # trained on another machine
+    record.write_text(json.dumps({"train_seconds": 90.0, "machine": "CPU X, model 7, 2 cores"}))
     report = benchmark["report"](tmp_path, 1).read_text()
     assert "| Hopper-v5 | td3 | ours | 3 | 10, 20, 30 | 20 ± 8 | 20 [10, 30] | 0.83 [" in report
-    assert "| Hopper-v5 | td3 | sb3 | 2 | 5, 15 | 10 ± 5 | 10 [5, 15] |  | 1.0 |" in report
+    assert "| Hopper-v5 | td3 | sb3 | 2 | 5, 15 | 10 ± 5 | 10 [5, 15] |  |\n" in report
+    # Times are kept apart by machine, never averaged across machines.
+    assert "| Hopper-v5 | td3 | ours | CPU X, model 7, 2 cores | 1 | 1.5 |" in report
+    assert "| Hopper-v5 | td3 | ours | not recorded | 2 | 1.0, 2.0 |" in report
+    assert "| Hopper-v5 | td3 | sb3 | not recorded | 2 | 1.0, 2.0 |" in report
     for seed in (1, 2):  # one seed of ours left: no comparison
         for name in ("metrics.csv", "run.json"):
             (tmp_path / f"Hopper-v5/td3/ours/seed{seed}/{name}").unlink()
     report = benchmark["report"](tmp_path, 1).read_text()
-    assert "| Hopper-v5 | td3 | ours | 1 | 10 | 10 ± 0 | 10 [10, 10] | - | 1.0 |" in report
+    assert "| Hopper-v5 | td3 | ours | 1 | 10 | 10 ± 0 | 10 [10, 10] | - |\n" in report
+    assert "CPU X" not in report
 
 
 def test_both_libraries_train_ddpg_as_td3_without_its_three_changes(tmp_path):
