@@ -18,7 +18,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
-import platform
 import statistics
 import tempfile
 import time
@@ -30,6 +29,7 @@ import numpy as np
 import torch
 from guided_env_overhead import time_steps
 
+from adapters.experiments.machine import describe_machine
 from advice_gym import GuidedEnv
 from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config
 from advice_gym.algorithms.common.buffer import ReplayBuffer
@@ -185,7 +185,7 @@ def main() -> None:
     parser.add_argument("--run-steps", type=int, default=20_000, help="0: no whole runs")
     parser.add_argument("--run-rounds", type=int, default=1)
     args = parser.parse_args()
-    print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, 1 thread")
+    print(f"{describe_machine()}, 1 thread")
     medians = rounds(per_step(args.steps), args.rounds)
     bare = medians["bare Hopper-v5 step"]
     rows = [(n, f"{t / args.steps * 1e6:.1f}", f"{t / bare:.2f}") for n, t in medians.items()]

@@ -25,12 +25,14 @@ import platform
 import statistics
 import tempfile
 import time
+import warnings
 from collections.abc import Callable
 from typing import cast
 
 import gymnasium as gym
 import numpy as np
 
+from adapters.experiments.machine import describe_machine
 from advice_gym import GuidedEnv, MLPAdvisor
 
 HIDDEN = (256, 256)
@@ -84,15 +86,18 @@ def onnx_advisors(count: int, folder: str) -> list | None:
     out = []
     for k, advisor in enumerate(modules):
         path = os.path.join(folder, f"advisor{k}.onnx")
-        torch.onnx.export(
-            advisor._module,
-            (torch.zeros(1, 11),),
-            path,
-            input_names=["input"],
-            dynamic_axes={"input": {0: "batch"}},
-            opset_version=17,
-            dynamo=False,
-        )
+        with warnings.catch_warnings():  # the TorchScript exporter, deprecated since torch 2.9
+            warnings.filterwarnings("ignore", "You are using the legacy", DeprecationWarning)
+            warnings.filterwarnings("ignore", "The feature will be removed", DeprecationWarning)
+            torch.onnx.export(
+                advisor._module,
+                (torch.zeros(1, 11),),
+                path,
+                input_names=["input"],
+                dynamic_axes={"input": {0: "batch"}},
+                opset_version=17,
+                dynamo=False,
+            )
         out.append(
             OnnxAdvisor(
                 path,
@@ -212,7 +217,7 @@ def main() -> None:
     bare = median["bare Hopper-v5"]
 
     print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"machine: {describe_machine()}, "
         f"python {platform.python_version()}, numpy {np.__version__}, one BLAS thread"
     )
     print(f"{args.steps} steps x {args.rounds} rounds, median per configuration\n")

@@ -28,8 +28,6 @@ import argparse
 import csv
 import json
 import multiprocessing
-import os
-import platform
 import shutil
 import time
 import warnings
@@ -39,6 +37,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+
+from adapters.experiments.machine import describe_machine
 
 if TYPE_CHECKING:
     from stable_baselines3 import TD3
@@ -79,25 +79,6 @@ RESULT_FILES = ("metrics.csv", "run.json")
 def hyperparameters(algorithm: str) -> dict[str, Any]:
     """What a run of ``algorithm`` trains with, in both libraries, as its ``run.json`` records."""
     return {**HYPERPARAMETERS, **(DDPG_CHANGES if algorithm == "ddpg" else {})}
-
-
-def machine() -> str:
-    """The processor this process runs on, as a run's ``run.json`` records it.
-
-    The CPU's name with its model number (two virtual machines can share a name and differ
-    2x in speed) and the number of cores.
-    """
-    cpu: dict[str, str] = {}
-    try:
-        cpuinfo = Path("/proc/cpuinfo").read_text()
-    except OSError:  # not Linux
-        cpuinfo = ""
-    for line in cpuinfo.splitlines():
-        key, _, value = line.partition(":")
-        cpu.setdefault(key.strip(), value.strip())  # the first processor's fields
-    name = cpu.get("model name") or platform.processor() or platform.machine()
-    model = f", model {cpu['model']}" if "model" in cpu else ""
-    return f"{name}{model}, {os.cpu_count()} cores"
 
 
 @dataclass(frozen=True)
@@ -289,7 +270,7 @@ def run_one(run: ParityRun, into: Path) -> str:
         json.dumps(
             {
                 "train_seconds": round(train_seconds, 1),
-                "machine": machine(),
+                "machine": describe_machine(),
                 "hyperparameters": hyperparameters(run.algorithm),
             }
         )

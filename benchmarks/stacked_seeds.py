@@ -25,7 +25,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse
 import multiprocessing
-import platform
 import tempfile
 import time
 import warnings
@@ -34,6 +33,7 @@ from concurrent.futures import ProcessPoolExecutor
 import torch
 from train_throughput import ddpg_update_macs, hopper_config, matmul_rate, sb3_ddpg
 
+from adapters.experiments.machine import describe_machine
 from advice_gym.algorithms import Trainer
 from advice_gym.algorithms.stacked_trainer import StackedTrainer
 
@@ -88,7 +88,7 @@ def main() -> None:
     torch.set_num_threads(1)
     floor_ms = 1e3 * ddpg_update_macs() / matmul_rate()
     print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"machine: {describe_machine()}, "
         f"torch {torch.__version__}; {args.processes} processes of 1 thread; "
         f"{args.steps} timed steps after {args.warmup} random ones"
     )

@@ -18,7 +18,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
-import platform
 import statistics
 import tempfile
 import time
@@ -28,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from adapters.experiments.machine import describe_machine
 from advice_gym.algorithms import TrainConfig, Trainer, load_config
 from advice_gym.zoo import load_zoo
 
@@ -151,7 +151,7 @@ def main() -> None:
     floor_ms = 1e3 * ddpg_update_macs() / matmul_rate()
 
     print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"machine: {describe_machine()}, "
         f"torch {torch.__version__}, 1 thread; {args.steps} timed steps x {args.rounds} rounds"
     )
     print(

@@ -25,7 +25,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
-import platform
 import statistics
 import time
 import warnings
@@ -35,6 +34,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from adapters.experiments.machine import describe_machine
 from advice_gym.algorithms import TD3, AgentConfig
 from advice_gym.algorithms.common.buffer import Batch, ReplayBuffer
 from advice_gym.files import user_cache_dir
@@ -139,7 +139,7 @@ def main() -> None:
                 times[name].append((time.perf_counter() - start) / len(batches))
     medians = {name: statistics.median(t) for name, t in times.items()}
     print(
-        f"machine: {platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}, "
+        f"machine: {describe_machine()}, torch {torch.__version__}, "
         f"1 thread; {args.updates} updates x {args.rounds} rounds; compiling took {compile_s:.0f} s"
     )
     print("\n| DDPG update | ms/update | vs eager float32 |\n|---|---|---|")

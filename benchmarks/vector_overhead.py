@@ -17,7 +17,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse
-import platform
 import statistics
 import time
 from collections.abc import Callable
@@ -26,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 from guided_env_overhead import mlp_advisor
 
+from adapters.experiments.machine import describe_machine
 from advice_gym import GuidedEnv, GuidedVectorEnv
 
 
@@ -74,7 +74,7 @@ def main() -> None:
         for name, make in configs.items():
             times[name].append(seconds_per_step(make, actions))
     bare = statistics.median(times["bare SyncVectorEnv"])
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores")
+    print(f"machine: {describe_machine()}")
     print(f"N = {args.envs} sub-envs, {args.steps} steps x {args.rounds} rounds\n")
     print("| configuration | us per sub-env step | ratio to bare |")
     print("|---|---|---|")

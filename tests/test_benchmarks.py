@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from adapters.experiments.machine import describe_machine
+
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("rliable")
 
@@ -33,7 +35,7 @@ def test_learning_parity_trains_both_libraries_and_evaluates_them_alike(tmp_path
     ours = published / "Pendulum-v1/td3/ours/seed0"
     assert sorted(f.name for f in ours.iterdir()) == ["metrics.csv", "run.json"]
     record = json.loads((ours / "run.json").read_text())
-    assert record["machine"] == runpy.run_path(str(SCRIPT), run_name="parity")["machine"]()
+    assert record["machine"] == describe_machine()
     assert record["machine"].endswith(f", {os.cpu_count()} cores")
     recorded = record["hyperparameters"]
     assert (recorded["n_critics"], recorded["policy_delay"], recorded["target_policy_noise"]) == (

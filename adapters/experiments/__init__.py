@@ -6,4 +6,5 @@
 * `adapters.experiments.report`: final performance (mean of the last evaluations), IQM
   with stratified-bootstrap confidence intervals, probability of improvement, time to a
   threshold, learning curves and advisor usage (rliable, matplotlib).
+* `adapters.experiments.machine`: the machine a measurement ran on, in one line.
 """
