@@ -339,7 +339,7 @@ def report(into: Path, last: int) -> Path:
 
     found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
     episodes: dict[tuple[str, str, str], list[tuple[float, float]]] = {}
-    seconds: dict[tuple[str, str, str, str], list[float]] = {}  # by machine as well
+    seconds: dict[tuple[str, str, str, str], list[tuple[int, float]]] = {}  # by machine too
     seeds: set[int] = set()
     for metrics in sorted(into.glob("*/*/*/seed*/metrics.csv")):
         env_id, algorithm, library = metrics.parts[-5:-2]
@@ -348,10 +348,11 @@ def report(into: Path, last: int) -> Path:
         episodes.setdefault((env_id, algorithm, library), []).append((length, distance))
         info = json.loads((metrics.parent / "run.json").read_text())
         machine_name = info.get("machine", UNRECORDED)
+        seed = int(metrics.parent.name.removeprefix("seed"))
         seconds.setdefault((env_id, algorithm, library, machine_name), []).append(
-            info["train_seconds"]
+            (seed, info["train_seconds"])
         )
-        seeds.add(int(metrics.parent.name.removeprefix("seed")))
+        seeds.add(seed)
     if not found:
         raise SystemExit(f"{into}: no finished run")
 
@@ -450,13 +451,14 @@ def report(into: Path, last: int) -> Path:
         "Training time of a run, by the machine it trained on (as its `run.json` records; "
         "the time of every sitting of a resumed run), with whatever else ran beside it.",
         "",
-        "| task | algorithm | library | machine | runs | train minutes, per run in seed order |",
+        "| task | algorithm | library | machine | seeds | train minutes per run |",
         "|---|---|---|---|---|---|",
     ]
     for (env_id, algorithm, lib, machine_name), times in sorted(seconds.items()):
-        minutes = ", ".join(f"{t / 60:.1f}" for t in times)
+        on_machine = ", ".join(str(seed) for seed, _ in sorted(times))
+        minutes = ", ".join(f"{t / 60:.1f}" for _, t in sorted(times))
         timing.append(
-            f"| {env_id} | {algorithm} | {lib} | {machine_name} | {len(times)} | {minutes} |"
+            f"| {env_id} | {algorithm} | {lib} | {machine_name} | {on_machine} | {minutes} |"
         )
     lines += [*by_step, *how_far, *timing, "", "![learning curves](curves.png)", ""]
     _plot(found, tasks, into / "curves.png")

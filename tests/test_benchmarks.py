@@ -123,9 +123,9 @@ def test_the_report_compares_libraries_only_with_two_seeds_of_each(tmp_path):
     assert "| Hopper-v5 | td3 | ours | 3 | 10, 20, 30 | 20 ± 8 | 20 [10, 30] | 0.83 [" in report
     assert "| Hopper-v5 | td3 | sb3 | 2 | 5, 15 | 10 ± 5 | 10 [5, 15] |  |\n" in report
     # Times are kept apart by machine, never averaged across machines.
-    assert "| Hopper-v5 | td3 | ours | CPU X, model 7, 2 cores | 1 | 1.5 |" in report
-    assert "| Hopper-v5 | td3 | ours | not recorded | 2 | 1.0, 2.0 |" in report
-    assert "| Hopper-v5 | td3 | sb3 | not recorded | 2 | 1.0, 2.0 |" in report
+    assert "| Hopper-v5 | td3 | ours | CPU X, model 7, 2 cores | 2 | 1.5 |" in report
+    assert "| Hopper-v5 | td3 | ours | not recorded | 0, 1 | 1.0, 2.0 |" in report
+    assert "| Hopper-v5 | td3 | sb3 | not recorded | 0, 1 | 1.0, 2.0 |" in report
     for seed in (1, 2):  # one seed of ours left: no comparison
         for name in ("metrics.csv", "run.json"):
             (tmp_path / f"Hopper-v5/td3/ours/seed{seed}/{name}").unlink()
