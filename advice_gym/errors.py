@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["AdvisorError", "AdvisorFileError"]
+__all__ = ["AdvisorError", "AdvisorFileError", "one_line"]
 
 
 class AdvisorError(RuntimeError):
@@ -33,3 +33,18 @@ class AdvisorFileError(ValueError):
     def __init__(self, path: str | Path, problem: str) -> None:
         self.path = Path(path)
         super().__init__(f"{self.path}: {problem}")
+
+
+def one_line(exc: BaseException) -> str:
+    """An exception's message on one line, whole: ``heading:`` then its items joined by ``;``.
+
+    Examples:
+        >>> one_line(ValueError("invalid configuration (overrides):\\n  seed: must be >= 0"))
+        'invalid configuration (overrides): seed: must be >= 0'
+    """
+    text = str(exc).strip() or type(exc).__name__
+    parts = [part.strip() for part in text.splitlines() if part.strip()]
+    line = parts[0] if parts else ""
+    for part in parts[1:]:
+        line += (" " if line.endswith(":") else "; ") + part
+    return line

@@ -54,7 +54,8 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
 
     Args:
         env: the environment, with a ``Box`` action space.
-        advisors: the advisor library, in the order of the ``advice`` rows.
+        advisors: the advisor library (a list, possibly empty when the random advisor is
+            added), in the order of the ``advice`` rows.
         commitment: length ``C`` of a commitment, in steps (paper: 5).
         random_advisor: append a `RandomAdvisor` named
             ``"random"`` (the paper adds one, sec. 3.6); its draws follow ``reset(seed=...)``.
@@ -111,11 +112,17 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
             raise ValueError(
                 f"on_advisor_error must be 'raise' or 'mask', got {on_advisor_error!r}"
             )
-        library = list(advisors)
-        if not library:
+        if isinstance(advisors, Advisor) or not isinstance(advisors, Sequence):
+            name = getattr(advisors, "name", None)
             raise ValueError(
-                "GuidedEnv needs at least one advisor; for a library of random advisors only, "
-                "pass [RandomAdvisor(env.action_space, name=...)] explicitly"
+                "GuidedEnv takes a list of advisors, got one "
+                f"{type(advisors).__name__}" + (f" ({name!r})" if name else "") + ": pass [advisor]"
+            )
+        library = list(advisors)
+        if not library and not random_advisor:
+            raise ValueError(
+                "GuidedEnv needs at least one advisor: with random_advisor=False, an empty "
+                "library would offer no advice"
             )
         if random_advisor:
             library.append(RandomAdvisor(action_space, name="random"))
@@ -134,6 +141,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
         self._advice = np.zeros((n, *action_space.shape), dtype=np.float32)
         self._valid = np.ones(n, dtype=bool)
         self._no_action = np.full(action_space.shape, np.nan, dtype=np.float32)
+        self._has_advice = False  # set by the first reset
 
     # ------------------------------------------------------------------ public API
     @property
@@ -182,11 +190,18 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
     def commit(self, advisor: int | str) -> None:
         """Follow ``advisor`` for the next `commitment` steps, the coming one included.
 
-        A new call replaces the current commitment.
+        A new call replaces the current commitment; `AGENT` (-1) cancels it, as in
+        `request_commitments`.
 
         Raises:
-            ValueError: for an unknown advisor, or one masked at the current observation.
+            ValueError: before the first `reset` (there is no advice to follow yet), for an
+                unknown advisor, or for one masked at the current observation.
         """
+        if not self._has_advice:
+            raise ValueError("commit() before reset(): there is no advice to follow yet")
+        if not isinstance(advisor, (str, bool)) and advisor == AGENT:
+            self.cancel_commitment()
+            return
         k = self.advisor_index(advisor)
         if not self._valid[k]:
             raise ValueError(
@@ -214,10 +229,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
     def pending_commitment(self, advisor: int | str | None) -> None:
         if advisor is None:
             return
-        if not isinstance(advisor, str) and advisor == AGENT:
-            self.cancel_commitment()
-        else:
-            self.commit(advisor)
+        self.commit(advisor)
 
     def follow_counts(self) -> dict[str, int]:
         """Steps each advisor acted and the agent acted (key ``"agent"``), since construction."""
@@ -283,6 +295,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
         advice, valid = self.library(batch)
         self._advice = advice[0]  # fresh arrays each step, never written to again
         self._valid = valid[0]
+        self._has_advice = True
         if self._committed is not None and not self._valid[self._committed]:
             self.cancel_commitment()
 

@@ -75,9 +75,17 @@ class GuidedVectorEnv(gym.vector.VectorWrapper):
         mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"GuidedVectorEnv supports NEXT_STEP and SAME_STEP, not {mode}")
+        if isinstance(advisors, Advisor) or not isinstance(advisors, Sequence):
+            raise ValueError(
+                f"GuidedVectorEnv takes a list of advisors, got one {type(advisors).__name__}: "
+                "pass [advisor]"
+            )
         library = list(advisors)
-        if not library:
-            raise ValueError("GuidedVectorEnv needs at least one advisor")
+        if not library and not random_advisor:
+            raise ValueError(
+                "GuidedVectorEnv needs at least one advisor: with random_advisor=False, an "
+                "empty library would offer no advice"
+            )
         if random_advisor:
             library.append(RandomAdvisor(space, name="random"))
         self.library = AdvisorLibrary(library, space, on_error=on_advisor_error)

@@ -174,7 +174,7 @@ def test_commit_rejects_unknown_advisors(hopper):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"advisors": []}, "at least one advisor"),
+        ({"advisors": [], "random_advisor": False}, "at least one advisor"),
         ({"advisors": [constant("a", 0), constant("a", 1)]}, "duplicate advisor name 'a'"),
         ({"advisors": [constant("random", 0)]}, "random_advisor=False"),
         ({"advisors": [constant("agent", 0)]}, "reserved"),

@@ -79,10 +79,28 @@ def test_a_new_method_is_one_entry(tmp_path):
 
 
 def test_a_method_that_takes_one_advisor_names_itself():
-    one = Method("single", "one advisor", TD3, act=student_act, min_advisors=1, max_advisors=1)
+    one = Method(
+        "single",
+        "one advisor",
+        TD3,
+        act=student_act,
+        guided=True,
+        random_advisor=False,
+        min_advisors=1,
+        max_advisors=1,
+    )
     advisors = [CallableAdvisor(lambda o: o, name=n) for n in ("a", "b")]
     with pytest.raises(ValueError, match=r"'single' takes at most 1 advisor\(s\), got 2"):
-        one.check_library(advisors)
+        one.check(AdviceConfig(), advisors)
+
+
+def test_the_random_advisor_counts_and_a_method_without_advice_takes_none():
+    lea_v, none = METHODS["lea-v"], METHODS["none"]
+    lea_v.check(AdviceConfig(), [])  # the random advisor alone is a library
+    with pytest.raises(ValueError, match="needs at least 1 advisor"):
+        lea_v.check(AdviceConfig(random_advisor=False), [])
+    with pytest.raises(ValueError, match=r"'none' uses no advisors, but 1 were given \(a\)"):
+        none.check(AdviceConfig(), ["a"])
 
 
 def test_ddpg_is_td3_configured_by_a_preset():

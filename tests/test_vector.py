@@ -79,4 +79,4 @@ def test_reset_infos_and_bad_arguments():
     with pytest.raises(ValueError, match="commitment must be"):
         GuidedVectorEnv(gym.make_vec("Hopper-v5", num_envs=2), [constant("a", 0.1)], commitment=0)
     with pytest.raises(ValueError, match="at least one advisor"):
-        GuidedVectorEnv(gym.make_vec("Hopper-v5", num_envs=2), [])
+        GuidedVectorEnv(gym.make_vec("Hopper-v5", num_envs=2), [], random_advisor=False)

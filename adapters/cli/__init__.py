@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from adapters.cli import report, sweep, tasks, train, zoo
+from advice_gym.errors import one_line
 
 __all__ = ["build_parser", "main", "user_errors"]
 
@@ -46,9 +47,14 @@ def build_parser() -> argparse.ArgumentParser:
         >>> args.method, args.steps
         ('lea-p', 5000)
     """
+    from adapters.cli.help import HelpFormatter
+
     parser = argparse.ArgumentParser(
-        prog="advice-gym", description="Reinforcement learning from unreliable advice."
+        prog="advice-gym",
+        description="Reinforcement learning from unreliable advice.",
+        formatter_class=HelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     commands = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
@@ -60,13 +66,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip() or type(exc).__name__
-    parts = [part.strip() for part in text.splitlines() if part.strip()]
-    line = parts[0] if parts else ""
-    for part in parts[1:]:  # "heading:" then its items reads "heading: item; item"
-        line += (" " if line.endswith(":") else "; ") + part
-    return line
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("advice-gym")
+    except PackageNotFoundError:  # pragma: no cover - a source tree that is not installed
+        return "(not installed)"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -79,11 +85,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader went away (e.g. `advice-gym zoo | head`)
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115
         return 0
-    except KeyboardInterrupt:
-        print("advice-gym: interrupted (a training run keeps its last checkpoint)", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # a training run says what it kept
+        print(f"advice-gym: {str(exc) or 'interrupted'}", file=sys.stderr)
         return 130
     except user_errors() as exc:
-        print(f"advice-gym: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"advice-gym: error: {one_line(exc)}", file=sys.stderr)
         return 2
 
 

@@ -13,13 +13,20 @@ __all__ = ["add_parser", "run"]
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Add the ``sweep`` command to ``commands`` (an argparse subparsers object)."""
+    from adapters.cli.help import HelpFormatter
+
     parser: argparse.ArgumentParser = commands.add_parser(
-        "sweep", help="run a sweep spec (methods x libraries x variants x seeds), resumably"
+        "sweep",
+        help="run a sweep spec (methods x libraries x variants x seeds), resumably",
+        description="Run every run of a sweep spec, resumably. A folder belongs to one spec: "
+        "a rerun may add seeds or conditions, never change a run that exists, its score, "
+        "threshold or claims. Every run is checked before the first one starts.",
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("spec", type=Path, help="the sweep's YAML spec")
     parser.add_argument("--out", type=Path, help="its folder (default: runs/<spec name>)")
     parser.add_argument(
-        "--jobs", type=int, default=os.cpu_count() or 1, help="processes (default: one per core)"
+        "--jobs", type=int, default=os.cpu_count() or 1, help="processes (one per core here)"
     )
     parser.add_argument(
         "--backend", choices=["local", "ray"], default="local", help="where the runs run"
@@ -33,7 +40,12 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="train up to S seeds of a condition in one process, their networks stacked "
         "(methods without advice: none, finetune)",
     )
-    parser.add_argument("--dry-run", action="store_true", help="list the runs, run nothing")
+    parser.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="check every run (configuration, task, advisor files, the folder's spec) and list "
+        "them; run nothing",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
@@ -50,9 +62,16 @@ def run(args: argparse.Namespace) -> int:
     if args.stack_seeds < 1:
         raise ValueError(f"--stack-seeds must be at least 1, got {args.stack_seeds}")
     if args.dry_run:
-        for r in spec.runs(root):
-            print(r.id)
-        print(f"{len(spec.runs(root))} runs under {root}")
+        from adapters.experiments.checks import check_runs
+        from adapters.experiments.record import check_folder
+        from adapters.experiments.runner import DONE
+
+        runs = spec.runs(root)
+        check_folder(spec, root, runs)
+        check_runs(spec, runs)
+        for r in runs:
+            print(r.id + (" (done)" if (r.folder / DONE).exists() else ""))
+        print(f"{len(runs)} runs under {root}, every one checked: none ran")
         return 0
     outcomes = run_sweep(
         spec,

@@ -10,8 +10,10 @@ __all__ = ["add_parser", "run"]
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Add the ``tasks`` command to ``commands`` (an argparse subparsers object)."""
+    from adapters.cli.help import HelpFormatter
+
     parser: argparse.ArgumentParser = commands.add_parser(
-        "tasks", help="list the registered source tasks"
+        "tasks", help="list the registered source tasks", formatter_class=HelpFormatter
     )
     parser.add_argument("--target", help="only tasks whose target contains this, e.g. Hopper")
     parser.add_argument(

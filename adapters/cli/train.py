@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from functools import partial
 from typing import Any
 
@@ -11,13 +12,18 @@ __all__ = ["add_parser", "run"]
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Add the ``train`` command to ``commands`` (an argparse subparsers object)."""
+    from adapters.cli.help import HelpFormatter
     from adapters.formats import FORMATS
+    from advice_gym.algorithms.common.config import TRAINING_PRESETS, TrainConfig
     from advice_gym.algorithms.methods import METHODS
 
+    fields = TrainConfig.model_fields
     parser: argparse.ArgumentParser = commands.add_parser(
         "train",
         help="train with one of the methods (" + ", ".join(METHODS) + ")",
-        description="Train a student on a target task, with or without advice.",
+        description="Train a student on a target task, with or without advice. Flags override "
+        "--config, which overrides the defaults shown.",
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("--config", type=str, help="a YAML configuration file")
     parser.add_argument(
@@ -27,16 +33,34 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="override a configuration value, e.g. --set agent.batch_size=128",
     )
     parser.add_argument(
-        "--env-id", help="the target task: any Gymnasium id, dm_control/..., or advice_gym/..."
+        "--preset",
+        choices=list(TRAINING_PRESETS),
+        help="the training regime: modern (TD3/DDPG defaults of today: Adam 3e-4, one update "
+        "per step, noise 0.1) or authors (the LEA authors' code: RMSprop 1e-3, 1,000 updates "
+        f"after every 10,000 steps, noise 0.2, epsilon 0.2) (default: {fields['preset'].default})",
+    )
+    parser.add_argument(
+        "--env-id",
+        help="the target task: any Gymnasium id, dm_control/..., or advice_gym/... "
+        f"(default: {fields['env_id'].default})",
     )
     parser.add_argument(
         "--method",
         choices=list(METHODS),
-        help="; ".join(f"{m.name}: {m.description}" for m in METHODS.values()),
+        help="; ".join(f"{m.name}: {m.description}" for m in METHODS.values())
+        + " (default: lea-v)",
     )
-    parser.add_argument("--steps", type=int, help="total environment steps")
-    parser.add_argument("--seed", type=int)
-    parser.add_argument("--out", help="output folder")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        help=f"total environment steps (default: {fields['total_steps'].default})",
+    )
+    parser.add_argument("--seed", type=int, help=f"(default: {fields['seed'].default})")
+    parser.add_argument(
+        "--out",
+        help="output folder (default: runs/<env>-<method>-seed<N>, such as "
+        "runs/Hopper-v5-lea-v-seed0)",
+    )
     parser.add_argument(
         "--advisor",
         action="append",
@@ -53,7 +77,9 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         metavar="PATTERN",
         help="add the shipped advisors matching PATTERN, e.g. 'td3-Hopper*' (see advice-gym zoo)",
     )
-    parser.add_argument("--restart", action="store_true", help="ignore an existing checkpoint")
+    parser.add_argument(
+        "--restart", action="store_true", help="start over, ignoring the folder's earlier run"
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
@@ -70,6 +96,7 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
         key, value = item.split("=", 1)
         overrides[key.strip()] = yaml.safe_load(value)
     for flag, key in (
+        ("preset", "preset"),
         ("env_id", "env_id"),
         ("method", "advice.method"),
         ("steps", "total_steps"),
@@ -84,7 +111,7 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Train, then print where the outputs went."""
+    """Train (or resume, continue, or find the run complete), then print where outputs went."""
     from adapters.formats import library_for_config, parse_advisor_argument
     from adapters.source_tasks import make_task
     from advice_gym.algorithms import Trainer, load_config
@@ -95,9 +122,17 @@ def run(args: argparse.Namespace) -> int:
     trainer = Trainer(
         config, advisors, env_factory=partial(make_task, config.env_id, **config.env_kwargs)
     )
-    result = trainer.run(resume=not args.restart)
+    result = trainer.run(
+        resume=not args.restart, announce=lambda line: print(line, file=sys.stderr)
+    )
+    if result.already_complete:
+        print(
+            f"already complete: nothing to train (--steps more than {result.steps} continues "
+            "it, --restart starts it over)"
+        )
     print(f"final evaluation return: {result.final_return:.1f} after {result.steps} steps")
     print(f"metrics:    {result.metrics_csv}")
+    print(f"config:     {result.out_dir / 'config.yaml'}")
     print(f"checkpoint: {result.checkpoint}")
     if result.student is not None:
         print(f"student:    {result.student} (load with advice_gym.load_actor)")
@@ -105,4 +140,5 @@ def run(args: argparse.Namespace) -> int:
         print("student:    in the checkpoint (its policy needs its advisors)")
     if config.tensorboard:
         print(f"tensorboard: tensorboard --logdir {result.out_dir / 'tensorboard'}")
+    print(f"report:     advice-gym report {result.out_dir}")
     return 0

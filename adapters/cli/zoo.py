@@ -23,11 +23,30 @@ MEASURE_GAMMA = 0.99
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
     """Add the ``zoo`` command to ``commands`` (an argparse subparsers object)."""
+    from adapters.cli.help import HelpFormatter
+
     parser: argparse.ArgumentParser = commands.add_parser(
-        "zoo", help="list the shipped advisors, or remake them (zoo build NAME)"
+        "zoo",
+        help="list the shipped advisors, or remake them (zoo build NAME)",
+        formatter_class=HelpFormatter,
     )
-    parser.add_argument("action", nargs="?", choices=["list", "build"], default="list")
-    parser.add_argument("names", nargs="*", help="build: recipe names (default: all)")
+    parser.add_argument(
+        "action",
+        nargs="?",
+        choices=["list", "build"],
+        default="list",
+        help="list: the shipped advisors and their measured returns; build: train recipes and "
+        "ship their advisors",
+    )
+    parser.add_argument(
+        "names",
+        nargs="*",
+        help="list: patterns the advisors' names must match (a part of the name, or a glob "
+        "such as 'td3-*'); build: recipe names",
+    )
+    parser.add_argument(
+        "--all", action="store_true", help="build: every recipe (hours of training)"
+    )
     parser.add_argument("--into", type=Path, help="build: the zoo folder to write to")
     parser.add_argument(
         "--runs", type=Path, default=Path("runs/zoo"), help="build: where the training runs go"
@@ -189,10 +208,23 @@ def _markdown(entries: list[dict[str, Any]]) -> None:
         )
 
 
-def _list(markdown: bool = False) -> int:
+def _matches(name: str, pattern: str) -> bool:
+    from fnmatch import fnmatchcase
+
+    return fnmatchcase(name, pattern) if any(c in pattern for c in "*?[") else pattern in name
+
+
+def _list(markdown: bool = False, patterns: list[str] | None = None) -> int:
     from advice_gym.zoo import ZOO_DIR, read_manifest
 
     entries = read_manifest()
+    for pattern in patterns or []:
+        if not any(_matches(Path(e["file"]).stem, pattern) for e in entries):
+            raise ValueError(
+                f"no shipped advisor matches {pattern!r}; `advice-gym zoo list` shows them all"
+            )
+    if patterns:
+        entries = [e for e in entries if any(_matches(Path(e["file"]).stem, p) for p in patterns)]
     if markdown:
         _markdown(entries)
         return 0
@@ -208,11 +240,15 @@ def _list(markdown: bool = False) -> int:
             f"{_fmt(source['return']):>8} {_fmt(target['return']):>8} "
             f"{_fmt(target['discounted_return']):>8} {_fmt(target.get('x_distance')):>6}"
         )
-    unlisted = sorted(
-        p.name for p in ZOO_DIR.glob("*.safetensors") if p.name not in {e["file"] for e in entries}
+    listed = {e["file"] for e in read_manifest()}
+    unlisted = (
+        []
+        if patterns
+        else sorted(p.name for p in ZOO_DIR.glob("*.safetensors") if p.name not in listed)
     )
     print(
-        f"\n{len(entries)} advisors in {ZOO_DIR / 'manifest.json'} (returns: mean of 10 episodes)"
+        f"\n{len(entries)} of {len(listed)} advisors in {ZOO_DIR / 'manifest.json'} (returns: "
+        "mean of 10 episodes)"
     )
     if unlisted:
         print(f"not in the manifest: {', '.join(unlisted)}")
@@ -222,11 +258,22 @@ def _list(markdown: bool = False) -> int:
 def run(args: argparse.Namespace) -> int:
     """List the manifest, or build recipes."""
     if args.action == "list":
-        return _list(args.markdown)
-    if args.into is None:
-        raise ValueError("zoo build needs --into FOLDER (advice_gym/zoo to update the shipped zoo)")
+        if args.all:
+            raise ValueError("--all is for zoo build; zoo list shows every advisor by default")
+        return _list(args.markdown, args.names)
+    if args.markdown:
+        raise ValueError("--markdown is for zoo list")
     from advice_gym.zoo import recipe_files
 
+    if args.names and args.all:
+        raise ValueError("zoo build takes recipe names or --all, not both")
+    if not args.names and not args.all:
+        raise ValueError(
+            "zoo build needs recipe names, or --all to rebuild every advisor (hours of "
+            f"training); the recipes: {', '.join(recipe_files())}"
+        )
+    if args.into is None:
+        raise ValueError("zoo build needs --into FOLDER (advice_gym/zoo to update the shipped zoo)")
     for name in args.names or list(recipe_files()):
         for entry in build_recipe(name, args.into, args.runs, progress=not args.quiet):
             target = entry["measured"]["target"]

@@ -24,7 +24,14 @@ from numpy.typing import NDArray
 from adapters._optional import require
 from adapters.experiments.spec import NO_LIBRARY, SweepSpec
 
-__all__ = ["Condition", "ema", "interval_estimates", "load_conditions", "write_report"]
+__all__ = [
+    "Condition",
+    "ema",
+    "interval_estimates",
+    "load_conditions",
+    "write_report",
+    "write_run_report",
+]
 
 EMA_SPAN = 10
 """The smoothing of the curves: an exponential moving average over 10 evaluations."""
@@ -188,6 +195,77 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     lines += ["", "![learning curves](curves.png)", "", "![who acted](usage.png)", ""]
     _plot_curves(conditions, out / "curves.png", reps)
     _plot_usage(conditions, out / "usage.png")
+    report = out / "report.md"
+    report.write_text("\n".join(lines))
+    return report
+
+
+RUN_LAST_EVALUATIONS = 3
+"""A single run's final return in its report: the mean of this many last evaluations."""
+
+
+def write_run_report(run: Path, out: Path | None = None) -> Path:
+    """Write ``report.md``, ``curves.png`` and ``usage.png`` for one run's folder.
+
+    The report gives the run's final return (the mean of its last 3 evaluations), its
+    evaluations, who acted (the share of steps of each advisor and of the student), and the
+    critic check: the critic's value at the evaluated states beside the discounted return
+    collected from them.
+
+    Returns:
+        The report's path.
+    """
+    out = out or run
+    out.mkdir(parents=True, exist_ok=True)
+    with (run / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    if not rows:
+        raise ValueError(f"{run}: metrics.csv holds no evaluation yet")
+
+    def column(key: str) -> NDArray[np.float64]:
+        return np.array([float(r.get(key) or "nan") for r in rows], dtype=np.float64)
+
+    steps, returns = column("step"), column("eval_return")
+    acted = [k for k in rows[0] if k.startswith("acted_")]
+    condition = Condition(
+        "run", run.name, "default", steps, [returns], [{k[6:]: column(k) for k in acted}]
+    )
+    final = float(returns[-RUN_LAST_EVALUATIONS:].mean())
+    lines = [
+        f"# {run}",
+        "",
+        f"Final return: {final:.1f}, the mean of the last {min(len(rows), RUN_LAST_EVALUATIONS)} "
+        f"evaluations (the student alone), after {int(steps[-1])} steps; best evaluation "
+        f"{float(np.nanmax(returns)):.1f}.",
+        "",
+        "| step | return | "
+        + " | ".join(f"acted: {k[6:]}" for k in acted)
+        + " | critic's value | discounted return | critic / actual |",
+        "|---|---|" + "---|" * len(acted) + "---|---|---|",
+    ]
+    for row in rows:
+        critic, actual = (
+            float(row.get(k) or "nan") for k in ("eval_value_critic", "eval_value_actual")
+        )
+        ratio = f"{critic / actual:.2f}" if np.isfinite(critic) and actual > 0 else "-"
+        shown = [f"{critic:.1f}", f"{actual:.1f}"] if np.isfinite(critic) else ["-", "-"]
+        lines.append(
+            f"| {row['step']} | {float(row['eval_return']):.1f} | "
+            + " | ".join(f"{float(row[k] or 'nan'):.2f}" for k in acted)
+            + f" | {shown[0]} | {shown[1]} | {ratio} |"
+        )
+    lines += [
+        "",
+        "Critic check: the critic's mean Q(s, mu(s)) over the evaluated states, beside the "
+        "discounted return collected from them; a ratio above 1 is overestimation.",
+        "",
+        "![learning curve](curves.png)",
+        "",
+        "![who acted](usage.png)",
+        "",
+    ]
+    _plot_curves([condition], out / "curves.png", reps=200)
+    _plot_usage([condition], out / "usage.png")
     report = out / "report.md"
     report.write_text("\n".join(lines))
     return report

@@ -14,7 +14,6 @@ import json
 import multiprocessing
 import os
 import socket
-import time
 import traceback
 from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -25,7 +24,10 @@ from pathlib import Path
 from typing import Any
 
 from adapters._optional import require
+from adapters.experiments.checks import check_runs
+from adapters.experiments.record import check_folder, record_spec
 from adapters.experiments.spec import Run, SweepSpec
+from advice_gym.errors import one_line
 
 __all__ = ["RunOutcome", "run_one", "run_stack", "run_sweep", "stacks"]
 
@@ -142,7 +144,9 @@ def _train(runs: Sequence[Run], base: dict[str, Any], threads: int) -> list[RunO
         else:
             results = StackedTrainer(configs, advisors, env_factory=factory).run()
         for run, result in zip(runs, results, strict=True):
-            summary: dict[str, Any] = {
+            written = run.folder / DONE  # the trainer's record, completed here
+            summary: dict[str, Any] = json.loads(written.read_text()) if written.exists() else {}
+            summary |= {
                 "run": run.id,
                 "steps": result.steps,
                 "final_return": result.final_return,
@@ -153,7 +157,7 @@ def _train(runs: Sequence[Run], base: dict[str, Any], threads: int) -> list[RunO
             (run.folder / DONE).write_text(json.dumps(summary, indent=2) + "\n")
         return [RunOutcome(run.id, "done") for run in runs]
     except Exception as exc:  # a failing run is reported, the sweep goes on
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        first = one_line(exc)
         outcomes = []
         for run in runs:
             run.folder.mkdir(parents=True, exist_ok=True)
@@ -214,26 +218,18 @@ def run_sweep(
     if backend not in ("local", "ray"):
         raise ValueError(f"unknown backend {backend!r}; choose 'local' or 'ray'")
     runs = spec.runs(root)
-    root.mkdir(parents=True, exist_ok=True)
-    (root / "spec.json").write_text(spec.model_dump_json(indent=2) + "\n")
-    bar = _bar(len(runs), progress)
-    outcomes: dict[str, RunOutcome] = {}
+    check_folder(spec, root, runs)
+    check_runs(spec, runs)
     pending = [r for r in runs if not (r.folder / DONE).exists()]
-    for r in runs:
-        if r not in pending:
-            outcomes[r.id] = RunOutcome(r.id, "skipped")
-    bar.update(len(outcomes))
-    started = time.perf_counter()
+    record_spec(spec, root, added=sum(not r.folder.exists() for r in runs))
+    outcomes: dict[str, RunOutcome] = {
+        r.id: RunOutcome(r.id, "skipped") for r in runs if r not in pending
+    }
+    bar = _StepProgress(pending, spec.base, progress)
 
     def record(outcome: RunOutcome, remaining: int, parallel: int) -> None:
         outcomes[outcome.run_id] = outcome
-        bar.update(1)
-        per_run = (time.perf_counter() - started) / max(1, len(pending) - remaining)
-        bar.set_postfix(
-            running=min(parallel, remaining),
-            failed=sum(o.status == "failed" for o in outcomes.values()),
-            eta=f"{per_run * remaining / max(1, parallel) / 60:.0f}min",
-        )
+        bar.refresh(failed=sum(o.status == "failed" for o in outcomes.values()))
 
     jobs_to_run = stacks(pending, spec.base, seeds_per_stack)
     if backend == "ray":
@@ -295,7 +291,72 @@ def _run_on_ray(
             record(outcome, left, cpus)
 
 
-def _bar(total: int, enabled: bool) -> Any:
-    from tqdm import tqdm
+class _StepProgress:
+    """One bar over the environment steps of every pending run, with tqdm's rate and time
+    left; a thread reads each run's progress from its folder (its evaluations) every few
+    seconds, whichever process trains it."""
 
-    return tqdm(total=total, unit="run", desc="sweep", disable=not enabled, dynamic_ncols=True)
+    def __init__(self, runs: Sequence[Run], base: dict[str, Any], enabled: bool) -> None:
+        import threading
+
+        from tqdm import tqdm
+
+        from advice_gym.algorithms import load_config
+
+        self.totals = {
+            run.folder: load_config(overrides=run.config_overrides(base)).total_steps
+            for run in runs
+        }
+        self.start = {folder: _steps_done(folder) for folder in self.totals}
+        self.bar = tqdm(
+            total=sum(self.totals.values()) - sum(self.start.values()),
+            unit="step",
+            desc=f"sweep: {len(runs)} runs",
+            disable=not enabled,
+            dynamic_ncols=True,
+            unit_scale=True,
+        )
+        self._failed = 0
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._poll, daemon=True)
+        if enabled:
+            self._thread.start()
+
+    def _poll(self) -> None:
+        while not self._stop.wait(3.0):
+            self.refresh()
+
+    def refresh(self, failed: int | None = None) -> None:
+        """Read the runs' progress and redraw."""
+        with self._lock:
+            if failed is not None:
+                self._failed = failed
+            done = 0
+            for folder, total in self.totals.items():
+                now = total if (folder / DONE).exists() else min(total, _steps_done(folder))
+                done += max(0, now - self.start[folder])
+            self.bar.update(done - self.bar.n)
+            finished = sum((folder / DONE).exists() for folder in self.totals)
+            self.bar.set_postfix(finished=finished, failed=self._failed)
+
+    def close(self) -> None:
+        """Stop reading and close the bar."""
+        self._stop.set()
+        self.refresh()
+        self.bar.close()
+
+
+def _steps_done(folder: Path) -> int:
+    """A run's steps so far, from its latest evaluation row (0 before its first)."""
+    metrics = folder / "metrics.csv"
+    try:
+        lines = metrics.read_text().splitlines()
+    except OSError:
+        return 0
+    if len(lines) < 2:
+        return 0
+    try:
+        return int(float(lines[-1].split(",")[0]))
+    except ValueError:
+        return 0

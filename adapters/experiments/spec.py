@@ -11,10 +11,79 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-__all__ = ["NO_LIBRARY", "Run", "SweepSpec", "load_spec"]
+__all__ = [
+    "CLAIM_KINDS",
+    "NO_LIBRARY",
+    "PREREGISTERED",
+    "Claim",
+    "Run",
+    "SweepSpec",
+    "advisor_label",
+    "load_spec",
+]
+
+PREREGISTERED = ("last_evaluations", "threshold", "claims", "min_seeds")
+"""The keys of a spec that state how its results are judged: fixed once results exist."""
 
 NO_LIBRARY = "no-advice"
 """The library name of methods that use no advisor (DDPG/TD3): they run once per variant."""
+
+
+CLAIM_KINDS = ("ratio", "difference", "above", "sooner")
+"""What a pre-registered claim compares (each over seeds, with a 95% bootstrap interval):
+``ratio``: IQM(a) / IQM(b) > bound; ``difference``: IQM(a) - IQM(b) > bound; ``above``:
+IQM(a) > bound (a fixed level, such as an advisor's return); ``sooner``: the median time to the
+spec's threshold of ``b`` minus that of ``a`` > bound (steps; 0 by default)."""
+
+
+class Claim(BaseModel):
+    """A claim a sweep is run to test, stated before it runs.
+
+    Attributes:
+        id: a short label shared by the rows of one claim (``G1``).
+        kind: one of `CLAIM_KINDS`.
+        a: the condition the claim is about, ``method/library/variant``.
+        b: the condition it is compared with (``ratio``, ``difference``, ``sooner``).
+        bound: the value the statistic must exceed.
+        at_step: score the runs at this step (the mean of the last evaluations up to it)
+            instead of at their end.
+        text: what the claim says, in words (optional).
+
+    Examples:
+        >>> Claim(id="G1", kind="ratio", a="lea-v/strong/default", b="none/no-advice/default",
+        ...       bound=2.0, at_step=50000).b
+        'none/no-advice/default'
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    id: str
+    kind: str
+    a: str
+    b: str | None = None
+    bound: float = 0.0
+    at_step: int | None = Field(None, ge=1)
+    text: str | None = None
+
+    @field_validator("kind")
+    @classmethod
+    def _known_kind(cls, kind: str) -> str:
+        if kind not in CLAIM_KINDS:
+            raise ValueError(f"unknown claim kind {kind!r}; choose from {', '.join(CLAIM_KINDS)}")
+        return kind
+
+    @field_validator("a", "b")
+    @classmethod
+    def _condition(cls, label: str | None) -> str | None:
+        if label is not None and len(label.split("/")) != 3:
+            raise ValueError(f"a condition is method/library/variant, got {label!r}")
+        return label
+
+    def model_post_init(self, context: Any) -> None:
+        """A comparison names both sides, a level names one."""
+        if (self.kind == "above") != (self.b is None):
+            needs = "no b (it compares a with bound)" if self.kind == "above" else "a and b"
+            raise ValueError(f"claim {self.id}: a {self.kind!r} claim takes {needs}")
 
 
 def _default_variants() -> dict[str, dict[str, Any]]:
@@ -37,6 +106,13 @@ class SweepSpec(BaseModel):
         threshold: the return whose first crossing is the time to threshold (optional).
         exclude: glob patterns over ``method/library/variant``; the conditions they match are
             left out of the grid (``"rpl/two-advisors/*"``, ``"none/*/beta=1*"``).
+        claims: the claims the sweep tests (`Claim`), stated before it runs.
+        min_seeds: the seeds each side of a claim needs for a verdict; below it a claim is
+            "too few seeds".
+
+    The score (``last_evaluations``), ``threshold``, ``claims`` and ``min_seeds`` are the
+    spec's pre-registration: a sweep folder records them with its first run, and a spec that
+    changes them cannot run into that folder.
 
     Examples:
         >>> from pathlib import Path
@@ -62,6 +138,8 @@ class SweepSpec(BaseModel):
     last_evaluations: int = Field(5, ge=1)
     threshold: float | None = None
     exclude: tuple[str, ...] = ()
+    claims: tuple[Claim, ...] = ()
+    min_seeds: int = Field(5, ge=1)
 
     @field_validator("methods")
     @classmethod
@@ -85,34 +163,50 @@ class SweepSpec(BaseModel):
             ValueError: an ``exclude`` pattern that matches no condition, or a condition whose
                 library has a number of advisors its method does not take.
         """
+        from advice_gym.algorithms.common.config import ConfigError, load_config
         from advice_gym.algorithms.methods import METHODS
 
         out: list[Run] = []
         used: set[str] = set()
+        checked: set[str] = set()
         for seed, method, (variant, overrides) in itertools.product(
             self.seeds, self.methods, self.variants.items()
         ):
             entry = METHODS[method]
-            advised = entry.guided or entry.prepare is not None
-            libraries = self.libraries.items() if advised else [(NO_LIBRARY, ())]
+            libraries = self.libraries.items() if entry.uses_advisors else [(NO_LIBRARY, ())]
             for library, advisors in libraries:
                 condition = f"{method}/{library}/{variant}"
                 matched = {p for p in self.exclude if fnmatchcase(condition, p)}
                 if matched:
                     used |= matched
                     continue
-                try:
-                    entry.check_advisors(len(advisors))
-                except ValueError as exc:
-                    raise ValueError(
-                        f"condition {condition}: {exc} (leave it out with exclude)"
-                    ) from None
                 folder = root / method / library / variant / f"seed{seed}"
-                out.append(Run(method, library, variant, seed, folder, advisors, overrides))
+                run = Run(method, library, variant, seed, folder, advisors, overrides)
+                if condition not in checked:
+                    checked.add(condition)
+                    try:
+                        advice = load_config(overrides=run.config_overrides(self.base)).advice
+                    except ConfigError as exc:
+                        problems = "; ".join(exc.problems)
+                        raise ConfigError(
+                            f"run {run.folder}: invalid configuration: {problems}"
+                        ) from None
+                    try:
+                        entry.check(advice, [advisor_label(a) for a in advisors])
+                    except ValueError as exc:
+                        raise ValueError(
+                            f"condition {condition}: {exc} (leave it out with exclude)"
+                        ) from None
+                out.append(run)
         unused = [p for p in self.exclude if p not in used]
         if unused:
             raise ValueError(f"exclude pattern(s) {unused} match no condition of the grid")
         return out
+
+
+def advisor_label(advisor: dict[str, Any]) -> str:
+    """How messages name an advisor spec of a library: its name, else its path or format."""
+    return str(advisor.get("name") or advisor.get("path") or advisor.get("format", "native"))
 
 
 @dataclass(frozen=True)
@@ -170,8 +264,7 @@ def load_spec(path: str | Path) -> SweepSpec:
     try:
         return SweepSpec.model_validate(data)
     except ValidationError as exc:
-        problems = "; ".join(
-            f"{'.'.join(str(p) for p in e['loc']) or '(top level)'}: {e['msg']}"
-            for e in exc.errors()
-        )
+        from advice_gym.algorithms.common.config import validation_problems
+
+        problems = "; ".join(validation_problems(exc))
         raise ValueError(f"invalid sweep spec {path}: {problems}") from None

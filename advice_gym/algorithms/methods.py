@@ -108,9 +108,28 @@ class Method:
     learner_options: Callable[[AdviceConfig, Sequence[Advisor]], Mapping[str, Any]] = _no_options
     prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
 
-    def check_library(self, advisors: Sequence[Advisor]) -> None:
-        """Raise a ``ValueError`` naming the method when the library has too few or too many."""
-        self.check_advisors(len(advisors), [a.name for a in advisors])
+    @property
+    def uses_advisors(self) -> bool:
+        """Whether the method reads its advisor library at all (``none`` does not)."""
+        return self.guided or self.prepare is not None
+
+    def offers_random_advisor(self, advice: AdviceConfig) -> bool:
+        """Whether its `GuidedEnv` adds the random advisor to the library."""
+        return self.guided and self.random_advisor and advice.random_advisor
+
+    def check(self, advice: AdviceConfig, advisors: Sequence[Advisor] | Sequence[str]) -> None:
+        """Raise a ``ValueError`` naming the method when it cannot run with ``advisors``
+        (advisors, or their names): too few or too many, or any for a method that would
+        ignore them. The random advisor the `GuidedEnv` adds counts towards the minimum."""
+        names = [a if isinstance(a, str) else a.name for a in advisors]
+        if not self.uses_advisors:
+            if names:
+                raise ValueError(
+                    f"method {self.name!r} uses no advisors, but {len(names)} were given "
+                    f"({', '.join(names)}): drop them, or choose a method that uses them"
+                )
+            return
+        self.check_advisors(len(names) + self.offers_random_advisor(advice), names)
 
     def check_advisors(self, n: int, names: Sequence[str] | None = None) -> None:
         """Raise a ``ValueError`` naming the method when it does not take ``n`` advisors."""

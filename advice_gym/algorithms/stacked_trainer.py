@@ -33,7 +33,7 @@ from advice_gym.algorithms.trainer import (
     TrainResult,
     _NoProgress,
     _progress,
-    _run_defining,
+    run_defining,
 )
 
 __all__ = ["StackedTrainer", "stackable"]
@@ -234,5 +234,5 @@ def _torch_stream() -> torch.Generator:
 
 
 def _shared_part(config: TrainConfig) -> dict[str, Any]:
-    defining = _run_defining(config.model_dump(mode="json"))
+    defining = run_defining(config.model_dump(mode="json"))
     return {k: v for k, v in defining.items() if k != "seed"}

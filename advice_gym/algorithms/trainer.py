@@ -12,6 +12,8 @@ and a resumed run continues exactly as an uninterrupted one.
 
 from __future__ import annotations
 
+import copy
+import json
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -33,9 +35,20 @@ from advice_gym.algorithms.common.critic_check import CriticCheck
 from advice_gym.algorithms.common.logging import MetricsLogger
 from advice_gym.algorithms.methods import METHODS
 from advice_gym.algorithms.td3 import TD3
+from advice_gym.files import atomic_write
 from advice_gym.guided_env import AGENT, GuidedEnv
 
-__all__ = ["Trainer", "TrainResult", "make_env", "evaluate"]
+__all__ = [
+    "ConfigMismatchError",
+    "PRESENTATION_KEYS",
+    "Trainer",
+    "TrainResult",
+    "TrainingInterrupted",
+    "config_differences",
+    "evaluate",
+    "run_defining",
+    "make_env",
+]
 
 
 def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
@@ -59,6 +72,10 @@ def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     if isinstance(env.observation_space, gym.spaces.Dict):
         env = gym.wrappers.FlattenObservation(env)
     return env
+
+
+DONE_FILE = "done.json"
+"""Written in a run's folder when it reaches ``total_steps``: its steps and final returns."""
 
 
 def _seed(*parts: int) -> int:
@@ -137,6 +154,8 @@ class TrainResult:
     steps: int
     train_seconds: float
     """Wall seconds spent training, over every sitting of a resumed run."""
+    already_complete: bool = False
+    """The folder held this run finished: nothing was trained."""
 
 
 class Trainer:
@@ -156,7 +175,7 @@ class Trainer:
     ) -> None:
         self.config = config
         self.method = METHODS[config.advice.method]
-        self.method.check_library(advisors)
+        self.method.check(config.advice, advisors)
         self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
         base = self.factory()
         space, obs_space = base.action_space, base.observation_space
@@ -214,13 +233,14 @@ class Trainer:
         self.last_return = float("nan")
         self.best_return = -float("inf")
         self.elapsed_before = 0.0  # wall seconds of the earlier sittings of a resumed run
+        self._boundary: dict[str, Any] | None = None  # see _remember_boundary
         self._sitting_start = time.perf_counter()
 
     # ------------------------------------------------------------------ checkpoints
-    def _state(self) -> dict[str, Any]:
+    def _state(self, *, with_buffer: bool = True) -> dict[str, Any]:
         return {
             "agent": self.agent.state_dict(),
-            "buffer": self.buffer.state_dict(),
+            "buffer": self.buffer.state_dict() if with_buffer else None,
             "rng": self.rng.bit_generator.state,
             "torch_rng": torch.get_rng_state(),
             "counters": {
@@ -233,7 +253,7 @@ class Trainer:
                 "elapsed_s": self.elapsed_s,
             },
             "window": self.window.copy(),
-            "rows": self.rows,
+            "rows": list(self.rows),
             "config": self.config.model_dump(mode="json"),
         }
 
@@ -247,11 +267,12 @@ class Trainer:
                 f"{self.checkpoint_path} holds a configuration this version cannot read "
                 f"({where}: {first['msg']}); use another out_dir or delete it"
             ) from None
-        if _run_defining(written) != _run_defining(self.config.model_dump(mode="json")):
-            raise ValueError(
-                f"{self.checkpoint_path} was written by a run with another "
-                "configuration; use another out_dir or delete it"
-            )
+        step = int(state["counters"]["step"])
+        differing = config_differences(written, self.config.model_dump(mode="json"))
+        if "total_steps" in differing and self.config.total_steps >= step:
+            differing.remove("total_steps")  # a longer (or shorter, unfinished) run goes on alike
+        if differing:
+            raise ConfigMismatchError(self.checkpoint_path, differing, written, self.config)
         self.agent.load_state_dict(state["agent"])
         self.buffer.load_state_dict(to_numpy(state["buffer"]))
         self.rng.bit_generator.state = state["rng"]
@@ -267,30 +288,116 @@ class Trainer:
         self.rows = [dict(r) for r in state["rows"]]
 
     # ------------------------------------------------------------------ the loop
-    def run(self, *, resume: bool = True, stop_after_steps: int | None = None) -> TrainResult:
+    def run(
+        self,
+        *,
+        resume: bool = True,
+        stop_after_steps: int | None = None,
+        announce: Callable[[str], None] | None = None,
+    ) -> TrainResult:
         """Train for ``config.total_steps`` environment steps.
+
+        A folder holding a finished run of the same configuration is left as it is (the
+        result says ``already_complete``); one that finished fewer steps is continued from
+        its checkpoint, exactly as a run given the larger ``total_steps`` from the start
+        would have gone on; an interrupted one resumes from its last checkpoint.
 
         Args:
             resume: continue from ``out_dir/checkpoint.pt`` if there is one.
             stop_after_steps: stop early after this many steps *without* a checkpoint, as a
                 crash would (for tests of resuming).
+            announce: called with one line saying whether the run starts, resumes, continues
+                or was already complete.
+
+        Raises:
+            ConfigMismatchError: ``out_dir`` holds a run of another configuration.
+            TrainingInterrupted: Ctrl-C; its message says what the folder kept.
         """
         cfg = self.config
+        say = announce or (lambda line: None)
         torch.set_num_threads(cfg.threads)
         self.out_dir.mkdir(parents=True, exist_ok=True)
+        done = self._done_record() if resume else None
+        if done is not None and int(done["total_steps"]) > cfg.total_steps:
+            raise ValueError(
+                f"{self.out_dir} holds a run finished at {done['total_steps']} steps; a run of "
+                f"{cfg.total_steps} steps cannot be cut from it: start it over with --restart "
+                "(restart=True), or give another --out (out_dir)"
+            )
         if resume and self.checkpoint_path.exists():
             self._restore(load_checkpoint(self.checkpoint_path))
+            if done is not None and int(done["total_steps"]) == cfg.total_steps:
+                say(f"{self.out_dir}: already complete ({cfg.total_steps} steps)")
+                return self._result(already_complete=True, done=done)
+            if done is not None:
+                say(
+                    f"{self.out_dir}: continuing a run finished at {done['total_steps']} steps "
+                    f"to {cfg.total_steps}, from its checkpoint at step {self.step}"
+                )
+            else:
+                say(f"{self.out_dir}: resuming from the checkpoint at step {self.step}")
+        else:
+            say(f"{self.out_dir}: starting")
+        (self.out_dir / DONE_FILE).unlink(missing_ok=True)
+        self._write_config()
         logger = MetricsLogger(
             self.out_dir, self.rows, tensorboard=cfg.tensorboard, purge_step=self.step or None
         )
         progress = _progress(cfg.total_steps, self.step, enabled=cfg.progress)
         self._sitting_start = time.perf_counter()
         try:
-            self._loop(logger, progress, stop_after_steps)
+            finished = self._loop(logger, progress, stop_after_steps)
+        except KeyboardInterrupt:
+            raise TrainingInterrupted(self._what_was_kept()) from None
         finally:
             progress.close()
             logger.close()
-        return self._result()
+        result = self._result()
+        if finished:
+            self._write_done(result)
+        return result
+
+    def _write_config(self) -> None:
+        """``config.yaml``: the resolved configuration, beside the metrics."""
+        import yaml
+
+        text = yaml.safe_dump(self.config.model_dump(mode="json"), sort_keys=False)
+        atomic_write(self.out_dir / "config.yaml", text.encode())
+
+    def _done_record(self) -> dict[str, Any] | None:
+        path = self.out_dir / DONE_FILE
+        if not path.exists():
+            return None
+        try:
+            record = json.loads(path.read_text())
+            int(record["total_steps"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None  # a record of another version: the checkpoint decides
+        return dict(record)
+
+    def _write_done(self, result: TrainResult) -> None:
+        record = {
+            "total_steps": self.config.total_steps,
+            "steps": result.steps,
+            "final_return": result.final_return,
+            "best_return": result.best_return,
+            "train_seconds": result.train_seconds,
+        }
+        atomic_write(self.out_dir / DONE_FILE, (json.dumps(record, indent=2) + "\n").encode())
+
+    def _what_was_kept(self) -> str:
+        where = f"interrupted at step {self.step}"
+        if self.checkpoint_path.exists():
+            step = int(load_checkpoint(self.checkpoint_path)["counters"]["step"])
+            return (
+                f"{where}; kept {self.checkpoint_path} (step {step}) and the metrics up to it: "
+                "the same command resumes from there"
+            )
+        return (
+            f"{where}; no checkpoint yet (the first comes after step "
+            f"{self.config.checkpoint_every}): {self.out_dir} keeps only config.yaml"
+            + (", metrics.csv" if (self.out_dir / "metrics.csv").exists() else "")
+        )
 
     def _episodes_done(self) -> bool:
         limit = self.config.max_episodes
@@ -301,12 +408,13 @@ class Trainer:
         """Wall seconds spent training this run, over all its sittings."""
         return self.elapsed_before + time.perf_counter() - self._sitting_start
 
-    def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> None:
+    def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> bool:
+        """Step and learn to the end (``True``), or to ``stop_after`` steps (``False``)."""
         agent_cfg = self.config.agent
         obs, info = self._start()
         while not self._finished():
             if stop_after is not None and self.step >= stop_after:
-                return
+                return False
             transition = self._transition(obs, info, self._choose(obs, info))
             if self._update_due():
                 for _ in range(agent_cfg.gradient_steps):
@@ -314,7 +422,8 @@ class Trainer:
                         self.buffer.sample(agent_cfg.batch_size, self.rng)
                     )
             obs, info = self._after_step(transition, logger, progress)
-        self._save_checkpoint()
+        self._save_final_checkpoint()
+        return True
 
     def _start(self) -> tuple[Any, dict[str, Any]]:
         """Reset the env for the current episode, and the clock of the steps/s column."""
@@ -376,14 +485,39 @@ class Trainer:
             if self.step >= self.next_checkpoint:
                 self.next_checkpoint = self.step + cfg.checkpoint_every
                 self._save_checkpoint()
+            self._remember_boundary()
             obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
         if self.step % 100 == 0 or self.step == cfg.total_steps:
             progress.update(self.step - progress.n)
-            progress.set_postfix(steps_per_s=f"{rate:.0f}", eval=f"{self.last_return:.1f}")
+            progress.set_postfix(eval=f"{self.last_return:.1f}")
         return obs, info
 
     def _save_checkpoint(self) -> None:
         save_checkpoint(self.checkpoint_path, self._state())
+
+    def _remember_boundary(self) -> None:
+        """Keep the state between two episodes (where checkpoints are taken) once the run's
+        end is less than an episode away: a longer run continues from there exactly."""
+        horizon = getattr(self.env.spec, "max_episode_steps", None)
+        if horizon is not None and self.config.total_steps - self.step > horizon:
+            return
+        state = self._state(with_buffer=False)
+        state["agent"] = copy.deepcopy(state["agent"])
+        state["buffer_size"] = len(self.buffer)
+        self._boundary = state
+
+    def _save_final_checkpoint(self) -> None:
+        """The checkpoint of a finished run: the last state between two episodes, so that a
+        run continued to more steps repeats the end of this one exactly and goes on; the
+        current state when the buffer has wrapped around since."""
+        boundary = self._boundary
+        if boundary is not None:
+            size = int(boundary.pop("buffer_size"))
+            if self.buffer.position == len(self.buffer) < self.buffer.capacity:
+                boundary["buffer"] = self.buffer.state_dict(limit=size)
+                save_checkpoint(self.checkpoint_path, boundary)
+                return
+        self._save_checkpoint()
 
     def _choose(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Random during the warm-up and with probability epsilon, else the method's rule."""
@@ -450,7 +584,25 @@ class Trainer:
             },
         )
 
-    def _result(self) -> TrainResult:
+    def _result(
+        self, *, already_complete: bool = False, done: dict[str, Any] | None = None
+    ) -> TrainResult:
+        if done is not None:  # the finished run's own record: its files are on disk
+            student_file = self.out_dir / "student.safetensors"
+            best = self.out_dir / "student_best.safetensors"
+            student = student_file if student_file.exists() else None
+            return TrainResult(
+                out_dir=self.out_dir,
+                metrics_csv=self.out_dir / "metrics.csv",
+                checkpoint=self.checkpoint_path,
+                student=student,
+                best_student=best if best.exists() and student is not None else student,
+                final_return=float(done["final_return"]),
+                best_return=float(done["best_return"]),
+                steps=int(done["steps"]),
+                train_seconds=float(done["train_seconds"]),
+                already_complete=already_complete,
+            )
         student = self._save_student(self.out_dir / "student.safetensors")
         best = self.out_dir / "student_best.safetensors"
         return TrainResult(
@@ -471,12 +623,57 @@ def _rate(steps: int, since: float) -> float:
     return steps / max(time.perf_counter() - since, 1e-9)
 
 
-_PRESENTATION_KEYS = frozenset({"out_dir", "progress", "tensorboard"})
+PRESENTATION_KEYS = frozenset({"out_dir", "progress", "tensorboard"})
 """Configuration keys that do not change what a run computes (a resume may change them)."""
 
 
-def _run_defining(config: dict[str, Any]) -> dict[str, Any]:
-    return {k: v for k, v in config.items() if k not in _PRESENTATION_KEYS}
+def run_defining(config: dict[str, Any]) -> dict[str, Any]:
+    """A dumped configuration without the keys of `PRESENTATION_KEYS`."""
+    return {k: v for k, v in config.items() if k not in PRESENTATION_KEYS}
+
+
+def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(data, dict):
+        return {prefix: data}
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        out.update(_flat(value, f"{prefix}{key}." if isinstance(value, dict) else prefix + key))
+    return out
+
+
+def config_differences(before: dict[str, Any], after: dict[str, Any]) -> list[str]:
+    """The dotted keys whose values differ between two dumped configurations, the keys of
+    `PRESENTATION_KEYS` aside.
+
+    Examples:
+        >>> config_differences({"seed": 0, "agent": {"tau": 0.005}, "out_dir": "a"},
+        ...                    {"seed": 0, "agent": {"tau": 0.01}, "out_dir": "b"})
+        ['agent.tau']
+    """
+    old = {k: v for k, v in _flat(before).items() if k.split(".")[0] not in PRESENTATION_KEYS}
+    new = {k: v for k, v in _flat(after).items() if k.split(".")[0] not in PRESENTATION_KEYS}
+    return sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
+
+
+class ConfigMismatchError(ValueError):
+    """A run folder's checkpoint was written with another configuration; the message names
+    each differing key with both values."""
+
+    def __init__(
+        self, checkpoint: Path, keys: Sequence[str], written: dict[str, Any], now: TrainConfig
+    ) -> None:
+        old, new = _flat(written), _flat(now.model_dump(mode="json"))
+        shown = ", ".join(f"{k} ({old.get(k)!r} there, {new.get(k)!r} now)" for k in keys[:4])
+        more = f" and {len(keys) - 4} more" if len(keys) > 4 else ""
+        super().__init__(
+            f"{checkpoint} was written by a run with another configuration: {shown}{more}; "
+            "start it over with --restart (restart=True), or give another --out (out_dir)"
+        )
+        self.keys = list(keys)
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run; the message says what the run folder kept."""
 
 
 def _progress(total: int, initial: int, *, enabled: bool) -> Any:

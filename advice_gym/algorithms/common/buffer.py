@@ -118,9 +118,12 @@ class ReplayBuffer:
             pick(self.next_advice_valid),
         )
 
-    def state_dict(self) -> dict[str, Any]:
-        """The filled part of the buffer and its counters (for checkpoints)."""
-        n = self.size
+    def state_dict(self, limit: int | None = None) -> dict[str, Any]:
+        """The filled part of the buffer and its counters (for checkpoints); with ``limit``,
+        as it was when it held its first ``limit`` transitions (before it wrapped around)."""
+        if limit is not None and not (0 <= limit <= self.size == self.position):
+            raise ValueError(f"cannot cut a buffer of {self.size} transitions to {limit}")
+        n = self.size if limit is None else limit
         arrays = {
             name: getattr(self, name)[:n].copy()
             for name in (
@@ -136,7 +139,8 @@ class ReplayBuffer:
             )
             if getattr(self, name) is not None
         }
-        return {"arrays": arrays, "position": self.position, "size": self.size}
+        position = self.position if limit is None else n
+        return {"arrays": arrays, "position": position, "size": n}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what `state_dict` saved."""

@@ -29,7 +29,9 @@ __all__ = [
     "AdvisorSpec",
     "TrainConfig",
     "ConfigError",
+    "default_out_dir",
     "load_config",
+    "validation_problems",
 ]
 
 
@@ -173,6 +175,21 @@ clipped at 0.5, noise 0.2 and epsilon 0.2 on every method, 1,000 updates after e
 steps, no random advisor). Keys given explicitly override the preset's."""
 
 
+def default_out_dir(data: dict[str, Any]) -> Path:
+    """``runs/<env>-<method>-seed<N>``: a run's folder when its configuration names none.
+
+    Examples:
+        >>> default_out_dir({"env_id": "dm_control/walker-run-v0", "seed": 3})
+        PosixPath('runs/dm_control-walker-run-v0-lea-v-seed3')
+    """
+    env_id = str(data.get("env_id", TrainConfig.model_fields["env_id"].default))
+    given = data.get("advice")
+    advice: dict[str, Any] = given if isinstance(given, dict) else {}
+    method = str(advice.get("method", AdviceConfig.model_fields["method"].default))
+    seed = data.get("seed", 0)
+    return Path("runs") / f"{env_id.replace('/', '-')}-{method}-seed{seed}"
+
+
 def _merged(preset: dict[str, Any], data: dict[str, Any]) -> dict[str, Any]:
     out = dict(preset)
     for key, value in data.items():
@@ -198,7 +215,7 @@ class TrainConfig(_Strict):
     env_id: str = "Hopper-v5"
     env_kwargs: dict[str, Any] = Field(default_factory=dict)
     total_steps: int = Field(100_000, ge=1)
-    seed: int = 0
+    seed: int = Field(0, ge=0)
     agent: AgentConfig = AgentConfig()
     advice: AdviceConfig = AdviceConfig()
     eval_every: int = Field(5000, ge=1)
@@ -213,7 +230,10 @@ class TrainConfig(_Strict):
     snapshot_steps: tuple[int, ...] = Field(
         (), description="save the student after these steps (student_step<N>.safetensors)"
     )
-    out_dir: Path = Path("runs/default")
+    out_dir: Path = Field(
+        Path("runs/default"),
+        description="the run's folder; when not given, runs/<env>-<method>-seed<N>",
+    )
     threads: int = Field(1, ge=1)
     device: str = "cpu"
     progress: bool = True
@@ -225,7 +245,10 @@ class TrainConfig(_Strict):
         if not isinstance(data, dict):
             return data
         preset = TRAINING_PRESETS.get(str(data.get("preset", "modern")))
-        return data if preset is None else _merged(preset, data)
+        data = data if preset is None else _merged(preset, data)
+        if data.get("out_dir") is None:
+            data = {**data, "out_dir": default_out_dir(data)}
+        return data
 
     @model_validator(mode="after")
     def _consistent(self) -> TrainConfig:
@@ -242,27 +265,51 @@ class TrainConfig(_Strict):
 
 
 class ConfigError(ValueError):
-    """A configuration file or value that cannot be used; the message says where and why."""
+    """A configuration file or value that cannot be used; the message says where and why.
+
+    Attributes:
+        problems: one ``dotted.key: message`` per problem (the message's lines after its
+            heading).
+    """
+
+    def __init__(self, message: str, problems: list[str] | None = None) -> None:
+        super().__init__(message)
+        self.problems = problems if problems is not None else [message]
+
+
+def validation_problems(error: ValidationError, prefix: str = "") -> list[str]:
+    """One ``dotted.key: message (got value)`` per problem, in this project's words.
+
+    pydantic's own wording is left out: its ``Value error,`` prefixes, "Extra inputs are not
+    permitted" (here: "unknown key") and "(top level)". ``prefix`` is put before each key.
+
+    Examples:
+        >>> try:
+        ...     TrainConfig.model_validate({"total_stepz": 5, "advice": {"commitment": 0}})
+        ... except ValidationError as error:
+        ...     print("\n".join(validation_problems(error)))
+        advice.commitment: must be greater than or equal to 1 (got 0)
+        total_stepz: unknown key
+    """
+    problems = []
+    for item in error.errors():
+        where = prefix + ".".join(str(p) for p in item["loc"])
+        message = str(item["msg"])
+        for pydantic_prefix in ("Value error, ", "Assertion failed, "):
+            message = message.removeprefix(pydantic_prefix)
+        message = message.replace("Input should be ", "must be ")
+        got = item.get("input")
+        if item["type"] == "extra_forbidden":
+            message = "unknown key"
+        elif "input" in item and not isinstance(got, dict):
+            message += f" (got {got!r})"
+        problems.append(f"{where}: {message}" if where else message)
+    return problems
 
 
 def _explain(error: ValidationError, source: str) -> str:
-    lines = [f"invalid configuration ({source}):"]
-    for item in error.errors():
-        where = ".".join(str(p) for p in item["loc"]) or "(top level)"
-        message = item["msg"]
-        if item["type"] == "extra_forbidden":
-            message = "unknown key"
-        lines.append(
-            f"  {where}: {message}"
-            + (
-                f" (got {item['input']!r})"
-                if item["type"] != "extra_forbidden"
-                and "input" in item
-                and not isinstance(item["input"], dict)
-                else ""
-            )
-        )
-    return "\n".join(lines)
+    problems = validation_problems(error)
+    return "\n".join([f"invalid configuration ({source}):", *(f"  {p}" for p in problems)])
 
 
 def load_config(
@@ -285,7 +332,7 @@ def load_config(
         Traceback (most recent call last):
         ...
         advice_gym.algorithms.common.config.ConfigError: invalid configuration (overrides):
-          advice.commitment: Input should be greater than or equal to 1 (got 0)
+          advice.commitment: must be greater than or equal to 1 (got 0)
     """
     data: dict[str, Any] = {}
     source = "overrides"
@@ -313,4 +360,4 @@ def load_config(
     try:
         return TrainConfig.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_explain(exc, source)) from None
+        raise ConfigError(_explain(exc, source), validation_problems(exc)) from None

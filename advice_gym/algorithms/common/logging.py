@@ -59,6 +59,9 @@ class MetricsLogger:
             self._writer.flush()
 
     def _write_csv(self) -> None:
+        if not self.rows:  # no evaluation yet: no file (nor one left from a later sitting)
+            self.path.unlink(missing_ok=True)
+            return
         columns: list[str] = []
         for row in self.rows:
             columns += [k for k in row if k not in columns]
