@@ -187,16 +187,20 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
             )
         return int(advisor)
 
-    def commit(self, advisor: int | str) -> None:
-        """Follow ``advisor`` for the next `commitment` steps, the coming one included.
+    def commit(self, advisor: int | str, steps: int | None = None) -> None:
+        """Follow ``advisor`` for the next `commitment` steps (or ``steps``), the coming one
+        included.
 
         A new call replaces the current commitment; `AGENT` (-1) cancels it, as in
         `request_commitments`.
 
         Raises:
             ValueError: before the first `reset` (there is no advice to follow yet), for an
-                unknown advisor, or for one masked at the current observation.
+                unknown advisor, for one masked at the current observation, or for
+                ``steps`` below 1.
         """
+        if steps is not None and (isinstance(steps, bool) or int(steps) != steps or steps < 1):
+            raise ValueError(f"commit: steps must be an integer >= 1, got {steps!r}")
         if not self._has_advice:
             raise ValueError("commit() before reset(): there is no advice to follow yet")
         if not isinstance(advisor, (str, bool)) and advisor == AGENT:
@@ -209,7 +213,7 @@ class GuidedEnv(gym.Wrapper[ObsType, ActType, ObsType, ActType], gym.utils.Recor
                 "observation failed and is masked"
             )
         self._committed = k
-        self._steps_left = self.commitment
+        self._steps_left = self.commitment if steps is None else int(steps)
 
     def cancel_commitment(self) -> None:
         """End the current commitment, if any: the agent acts from the next step."""

@@ -46,6 +46,13 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="check every run (configuration, task, advisor files, the folder's spec) and list "
         "them; run nothing",
     )
+    parser.add_argument(
+        "--only",
+        action="append",
+        metavar="PATTERN",
+        help="train only the conditions matching this glob over method/library/variant, "
+        "e.g. 'lea-v/strong/*' (repeatable); every run is still checked",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
@@ -64,12 +71,12 @@ def run(args: argparse.Namespace) -> int:
     if args.dry_run:
         from adapters.experiments.checks import check_runs
         from adapters.experiments.record import check_folder
-        from adapters.experiments.runner import DONE
+        from adapters.experiments.runner import DONE, select_runs
 
         runs = spec.runs(root)
         check_folder(spec, root, runs)
         check_runs(spec, runs)
-        for r in runs:
+        for r in select_runs(runs, args.only or ()):
             print(r.id + (" (done)" if (r.folder / DONE).exists() else ""))
         print(f"{len(runs)} runs under {root}, every one checked: none ran")
         return 0
@@ -81,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
         backend=args.backend,
         address=args.address,
         seeds_per_stack=args.stack_seeds,
+        only=args.only or (),
     )
     failed = [o for o in outcomes if o.status == "failed"]
     done = sum(o.status == "done" for o in outcomes)

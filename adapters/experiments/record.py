@@ -66,7 +66,9 @@ def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
         SweepFolderError: naming the first run whose configuration changed (and its keys),
             the changed pre-registration, or the dropped conditions that have runs.
     """
-    from advice_gym.algorithms import load_config
+    from pydantic import ValidationError
+
+    from advice_gym.algorithms import TrainConfig, load_config
     from advice_gym.algorithms.trainer import config_differences
 
     old = recorded_spec(root)
@@ -92,7 +94,14 @@ def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
         if not written.exists():
             continue
         config = load_config(overrides=run.config_overrides(spec.base))
-        keys = config_differences(json.loads(written.read_text()), config.model_dump(mode="json"))
+        try:  # a key added since the run was made takes its default, as it had then
+            made = TrainConfig.model_validate(json.loads(written.read_text()))
+        except ValidationError:
+            raise SweepFolderError(
+                f"{written} holds a configuration this version cannot read: give the spec a "
+                "new --out"
+            ) from None
+        keys = config_differences(made.model_dump(mode="json"), config.model_dump(mode="json"))
         keys = [k for k in keys if k != "threads"]
         if keys:
             raise SweepFolderError(

@@ -29,7 +29,7 @@ from adapters.experiments.record import check_folder, record_spec
 from adapters.experiments.spec import Run, SweepSpec
 from advice_gym.errors import one_line
 
-__all__ = ["RunOutcome", "run_one", "run_stack", "run_sweep", "stacks"]
+__all__ = ["RunOutcome", "run_one", "run_stack", "run_sweep", "select_runs", "stacks"]
 
 DONE = "done.json"
 LOCK = "running.json"
@@ -198,6 +198,7 @@ def run_sweep(
     backend: str = "local",
     address: str | None = None,
     seeds_per_stack: int = 1,
+    only: Sequence[str] = (),
 ) -> list[RunOutcome]:
     """Run every run of ``spec`` under ``root``, each with one torch thread.
 
@@ -211,6 +212,8 @@ def run_sweep(
         address: ``ray``: the address of an existing cluster (default: start a local one).
         seeds_per_stack: train up to this many seeds of a condition in one process, stacked
             (methods without advice only; see `stacks`).
+        only: glob patterns over ``method/library/variant``: train only the runs of the
+            conditions they match now (the spec and its checks still cover every run).
 
     Returns:
         One outcome per run, in the spec's order.
@@ -220,10 +223,11 @@ def run_sweep(
     runs = spec.runs(root)
     check_folder(spec, root, runs)
     check_runs(spec, runs)
-    pending = [r for r in runs if not (r.folder / DONE).exists()]
+    selected = select_runs(runs, only)
+    pending = [r for r in selected if not (r.folder / DONE).exists()]
     record_spec(spec, root, added=sum(not r.folder.exists() for r in runs))
     outcomes: dict[str, RunOutcome] = {
-        r.id: RunOutcome(r.id, "skipped") for r in runs if r not in pending
+        r.id: RunOutcome(r.id, "skipped") for r in selected if r not in pending
     }
     bar = _StepProgress(pending, spec.base, progress)
 
@@ -243,7 +247,28 @@ def run_sweep(
     else:
         _run_in_pool(jobs_to_run, spec.base, jobs, record)
     bar.close()
-    return [outcomes[r.id] for r in runs]
+    return [outcomes[r.id] for r in selected]
+
+
+def select_runs(runs: Sequence[Run], only: Sequence[str]) -> list[Run]:
+    """The runs whose condition ``method/library/variant`` matches one of ``only`` (all of
+    them when it is empty).
+
+    Raises:
+        ValueError: a pattern that matches no condition.
+    """
+    from fnmatch import fnmatchcase
+
+    if not only:
+        return list(runs)
+    unmatched = [p for p in only if not any(fnmatchcase("/".join(r.condition), p) for r in runs)]
+    if unmatched:
+        conditions = sorted({"/".join(r.condition) for r in runs})
+        raise ValueError(
+            f"--only pattern(s) {unmatched} match no condition; the conditions: "
+            + ", ".join(conditions)
+        )
+    return [r for r in runs if any(fnmatchcase("/".join(r.condition), p) for p in only)]
 
 
 def _run_in_pool(

@@ -123,14 +123,15 @@ class ComposedPolicy(TD3):
         """``min_i Q'_i(s', pi'(s'))`` with the stored next-state advice."""
         advice, valid = self._stored(batch, at_next=True)
         action, _ = self.policy(next_obs, advice, valid, target=True)
-        return self.critic_target(next_obs, self.smoothed(action)).min(dim=0).values
+        smoothed = self.smoothed(action)
+        return self.critic_target(next_obs, smoothed, self._members).min(dim=0).values
 
     def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
         """``-Q_1(s, pi(s))``, the gradient flowing through the composition."""
         advice, valid = self._stored(batch, at_next=False)
         action, diagnostics = self.policy(obs, advice, valid)
         metrics = {key: float(value.detach()) for key, value in diagnostics.items()}
-        return -self.critic(obs, action)[0].mean(), metrics
+        return -self.policy_value(obs, action).mean(), metrics
 
 
 class ResidualActor(nn.Module):

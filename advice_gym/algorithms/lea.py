@@ -154,6 +154,6 @@ class LEAP(TD3):
     def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
         """``-Q_1(s, mu(s)) + beta_A * imitation``, both averaged over the batch."""
         mu = self.actor(obs)
-        rl = -self.critic(obs, mu)[0].mean()
+        rl = -self.policy_value(obs, mu).mean()
         imitation = self.imitation_loss(batch, obs, mu)
         return rl + self.beta_a * imitation, {"imitation_loss": float(imitation.detach())}

@@ -7,7 +7,7 @@ its acting rule, and the learner's options drawn from the configuration. The con
 adding a method is one `register_method` call.
 
     >>> sorted(METHODS)
-    ['a2t', 'finetune', 'lea-p', 'lea-v', 'none', 'rpl']
+    ['a2t', 'finetune', 'ibrl', 'jsrl', 'lea-p', 'lea-v', 'none', 'rpl']
 """
 
 from __future__ import annotations
@@ -17,12 +17,15 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from pydantic import BaseModel, ValidationError
 
 from advice_gym.advisors.base import Advisor
 from advice_gym.advisors.mlp import MLPAdvisor
-from advice_gym.algorithms.common.config import AdviceConfig
+from advice_gym.algorithms.common.config import AdviceConfig, validation_problems
 from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.composed import A2T, RPL, composed_act
+from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act
+from advice_gym.algorithms.jsrl import JSRL, JSRLOptions, jsrl_act
 from advice_gym.algorithms.lea import LEAP, LEAV, lea_act
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
@@ -94,6 +97,8 @@ class Method:
         learner_options: the learner's keyword arguments, from the advice configuration and
             the advisors.
         prepare: called once with the new learner and the advisors (e.g. to copy weights).
+        options: the pydantic model of the method's own options (``advice.options``); its
+            learner receives them parsed, as ``options=``. ``None``: it takes none.
     """
 
     name: str
@@ -107,6 +112,25 @@ class Method:
     stores: frozenset[str] = field(default_factory=frozenset)
     learner_options: Callable[[AdviceConfig, Sequence[Advisor]], Mapping[str, Any]] = _no_options
     prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
+    options: type[BaseModel] | None = None
+
+    def parse_options(self, advice: AdviceConfig) -> BaseModel | None:
+        """``advice.options`` as the method's options model.
+
+        Raises:
+            ValueError: options the method does not take, named with their dotted keys.
+        """
+        if self.options is None:
+            if advice.options:
+                raise ValueError(
+                    f"method {self.name!r} takes no advice.options, got {sorted(advice.options)}"
+                )
+            return None
+        try:
+            return self.options.model_validate(advice.options)
+        except ValidationError as error:
+            problems = "; ".join(validation_problems(error, prefix="advice.options."))
+            raise ValueError(f"method {self.name!r}: {problems}") from None
 
     @property
     def uses_advisors(self) -> bool:
@@ -121,6 +145,7 @@ class Method:
         """Raise a ``ValueError`` naming the method when it cannot run with ``advisors``
         (advisors, or their names): too few or too many, or any for a method that would
         ignore them. The random advisor the `GuidedEnv` adds counts towards the minimum."""
+        self.parse_options(advice)
         names = [a if isinstance(a, str) else a.name for a in advisors]
         if not self.uses_advisors:
             if names:
@@ -227,5 +252,40 @@ register_method(
         min_advisors=1,
         stores=frozenset({"advice", "next_advice"}),
         learner_options=_with_advisors,
+    )
+)
+
+
+def _parsed_options(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
+    return {"options": METHODS[advice.method].parse_options(advice)}
+
+
+register_method(
+    Method(
+        "ibrl",
+        "IBRL: act with the higher-Q of the student's and the advisors' actions, the same "
+        "choice in the target, a pessimistic ensemble critic (advice.options: beta, ensemble)",
+        IBRL,
+        act=ibrl_act,
+        guided=True,
+        min_advisors=1,
+        stores=frozenset({"next_advice"}),
+        learner_options=_parsed_options,
+        options=IBRLOptions,
+    )
+)
+register_method(
+    Method(
+        "jsrl",
+        "JSRL: the advisor acts for the first h steps of each episode, h shrinking on a "
+        "curriculum (advice.options: strategy, stages, tolerance)",
+        JSRL,
+        act=jsrl_act,
+        guided=True,
+        random_advisor=False,
+        min_advisors=1,
+        max_advisors=1,
+        learner_options=_parsed_options,
+        options=JSRLOptions,
     )
 )

@@ -56,6 +56,9 @@ def stackable(config: TrainConfig) -> str | None:
         return f"method {method.name!r} {how}; only {' and '.join(map(repr, plain))} can be stacked"
     if config.max_episodes is not None:
         return "max_episodes ends seeds at different steps; stacked seeds run in lockstep"
+    agent = config.agent
+    if agent.target_critics is not None or agent.critic_layer_norm or agent.actor_q != "first":
+        return "the stacked update has no critic ensemble options (target_critics, LayerNorm)"
     return None
 
 

@@ -94,14 +94,19 @@ class TD3:
         self.low = action_space.low.reshape(-1).astype(np.float32)
         self.high = action_space.high.reshape(-1).astype(np.float32)
         self.actor = self.make_actor(obs_size, action_space).to(self.device)
-        self.critic = Critic(obs_size, self.act_size, config.hidden_sizes, n=config.n_critics).to(
-            self.device
-        )
+        self.critic = Critic(
+            obs_size,
+            self.act_size,
+            config.hidden_sizes,
+            n=config.n_critics,
+            layer_norm=config.critic_layer_norm,
+        ).to(self.device)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_optimizer = make_optimizer(self.actor.parameters(), config, config.actor_lr)
         self.critic_optimizer = make_optimizer(self.critic.parameters(), config, config.critic_lr)
         self.updates = 0
+        self._members = list(range(config.n_critics))  # the members of the target's minimum
         # parameter lists, gathered once: walking the module tree every update costs more
         self._params = {
             name: list(getattr(self, name).parameters())
@@ -162,6 +167,8 @@ class TD3:
         """
         if self.config.acting != "numpy" or self.device.type != "cpu":
             return None
+        if any(isinstance(m, torch.nn.LayerNorm) for m in net):
+            return None  # the numpy path knows linear layers and ReLU only
         key = id(net)
         cached = self._numpy_views.get(key)
         first = next(net.parameters())
@@ -193,14 +200,33 @@ class TD3:
     ) -> torch.Tensor:
         """Values of every candidate: obs ``(B, O)``, candidates ``(B, M, A)`` -> ``(B, M)``.
 
-        ``Q_1(s, a)``, or with ``twin_min`` the minimum over the critics (TD3's target value).
+        ``Q_1(s, a)``, or with ``twin_min`` the Bellman target's pessimistic value (`pessimistic`:
+        the minimum over the critics, or over the update's random subset of them).
         """
-        critic = self.critic if which == "online" else self.critic_target
+        critic = cast(Critic, self.critic if which == "online" else self.critic_target)
         batch, m, _ = candidates.shape
         repeated = obs[:, None, :].expand(batch, m, obs.shape[-1]).reshape(batch * m, -1)
-        values = cast(Critic, critic).values(repeated, candidates.reshape(batch * m, -1))
-        chosen = values.min(dim=0).values if twin_min else values[0]
+        flat = candidates.reshape(batch * m, -1)
+        if twin_min:
+            chosen = critic.values(repeated, flat, self._members).min(dim=0).values
+        else:
+            chosen = critic.values(repeated, flat, [0])[0]
         return chosen.reshape(batch, m)
+
+    def pessimistic(self, values: torch.Tensor) -> torch.Tensor:
+        """The minimum over the members of ``values (n_critics, ...)`` drawn for this update
+        (all of them unless ``target_critics`` is set)."""
+        if len(self._members) == len(values):
+            return values.min(dim=0).values
+        return values[list(self._members)].min(dim=0).values
+
+    def draw_target_members(self) -> None:
+        """Draw the members whose minimum makes this update's target (``target_critics`` of
+        them, without replacement, from torch's stream), as IBRL does at each update."""
+        m = self.config.target_critics
+        if m is not None and m < self.config.n_critics:
+            drawn = torch.randperm(self.config.n_critics)[:m]
+            self._members = sorted(int(i) for i in drawn)
 
     # ------------------------------------------------------------------ learning hooks
     def target_action(self, next_obs: torch.Tensor) -> torch.Tensor:
@@ -218,12 +244,32 @@ class TD3:
         return next_action
 
     def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
-        """``V'(s')`` for the Bellman target: ``min_i Q'_i(s', mu'(s'))``."""
-        return self.critic_target(next_obs, self.target_action(next_obs)).min(dim=0).values
+        """``V'(s')`` for the Bellman target: ``min_i Q'_i(s', mu'(s'))`` (over the update's
+        members, `pessimistic`)."""
+        action = self.target_action(next_obs)
+        return self.critic_target(next_obs, action, self._members).min(dim=0).values
+
+    def policy_value(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """What the actor ascends: ``Q_1(s, a)``, or the minimum over the members when
+        ``actor_q`` is ``"min"``."""
+        values = self.critic(obs, action)
+        return values.min(dim=0).values if self.config.actor_q == "min" else values[0]
 
     def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
         """DDPG's policy loss ``-Q_1(s, mu(s))`` (eq. 1), averaged over the batch."""
-        return -self.critic(obs, self.actor(obs))[0].mean(), {}
+        return -self.policy_value(obs, self.actor(obs)).mean(), {}
+
+    def after_evaluation(self, student_return: float) -> dict[str, float]:
+        """Called after each evaluation of the student with its mean return; what it returns
+        is logged with it (a hook for curricula such as JSRL's)."""
+        return {}
+
+    def extra_state(self) -> dict[str, Any]:
+        """State of a subclass to keep in checkpoints (a hook)."""
+        return {}
+
+    def load_extra_state(self, state: dict[str, Any]) -> None:
+        """Restore `extra_state`."""
 
     # ------------------------------------------------------------------ one update
     def update(self, batch: Batch) -> dict[str, float]:
@@ -231,6 +277,7 @@ class TD3:
         obs, actions = self.tensor(batch.obs), self.tensor(batch.actions)
         rewards, terminated = self.tensor(batch.rewards), self.tensor(batch.terminated)
         next_obs = self.tensor(batch.next_obs)
+        self.draw_target_members()
         with torch.no_grad():
             target = rewards + self.config.gamma * (1.0 - terminated) * self.next_state_value(
                 batch, next_obs
@@ -293,6 +340,7 @@ class TD3:
             "actor_optimizer": self.actor_optimizer.state_dict(),
             "critic_optimizer": self.critic_optimizer.state_dict(),
             "updates": self.updates,
+            "extra": self.extra_state(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -307,3 +355,4 @@ class TD3:
         ):
             getattr(self, name).load_state_dict(state[name])
         self.updates = int(state["updates"])
+        self.load_extra_state(dict(state.get("extra", {})))

@@ -556,6 +556,7 @@ class Trainer:
             row["eval_value_critic"] = round(check.critic, 4)
             row["eval_value_actual"] = round(check.actual, 4)
         row.update({key: round(value, 6) for key, value in metrics.items()})
+        row.update(self.agent.after_evaluation(self.last_return))
         for name, share in zip([*self.names, "student"], window, strict=True):
             row[f"acted_{name}"] = round(float(share), 4)
         logger.log(row)

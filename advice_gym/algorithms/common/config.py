@@ -75,7 +75,20 @@ class AgentConfig(_Strict):
     gradient_steps: int = Field(1, ge=1, description="updates in each update phase")
     optimizer: Literal["adam", "rmsprop"] = "adam"
     max_grad_norm: float | None = Field(None, gt=0.0, description="gradient-norm clipping")
-    n_critics: int = Field(1, ge=1, le=2, description="2: TD3's clipped double Q")
+    n_critics: int = Field(
+        1, ge=1, le=16, description="critic members; 2: TD3's clipped double Q, more: an ensemble"
+    )
+    target_critics: int | None = Field(
+        None,
+        ge=1,
+        description="the Bellman target's minimum is over this many members drawn at random "
+        "at each update (IBRL: 2 of 5); None: over all of them (TD3)",
+    )
+    critic_layer_norm: bool = Field(False, description="LayerNorm after each hidden layer")
+    actor_q: Literal["first", "min"] = Field(
+        "first",
+        description="the actor ascends Q_1 (DDPG, TD3) or the minimum over the members (IBRL)",
+    )
     policy_delay: int = Field(1, ge=1, description="critic updates per actor update")
     target_policy_noise: float = Field(0.0, ge=0.0, description="TD3's target smoothing std")
     target_noise_clip: float = Field(0.5, ge=0.0, description="clip of that noise")
@@ -97,6 +110,10 @@ class AgentConfig(_Strict):
     def _sizes_positive(self) -> AgentConfig:
         if any(h < 1 for h in self.hidden_sizes):
             raise ValueError(f"hidden_sizes must be positive, got {list(self.hidden_sizes)}")
+        if self.target_critics is not None and self.target_critics > self.n_critics:
+            raise ValueError(
+                f"target_critics ({self.target_critics}) is more than n_critics ({self.n_critics})"
+            )
         return self
 
 
@@ -124,6 +141,10 @@ class AdviceConfig(_Strict):
     selection_critic: Literal["target", "online"] = DEFAULT_SELECTION_CRITIC
     beta_a: float = Field(1.0, ge=0.0, description="LEA-P imitation weight (eq. 2)")
     finetune_from: str | None = Field(None, description="advisor name to initialise the actor")
+    options: dict[str, Any] = Field(
+        default_factory=dict,
+        description="the method's own options, checked by its entry (e.g. ibrl's beta)",
+    )
 
     @field_validator("method")
     @classmethod

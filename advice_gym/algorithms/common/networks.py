@@ -17,12 +17,17 @@ from advice_gym.advisors.mlp import MLPAdvisor
 __all__ = ["Actor", "Critic", "mlp", "sequential_call"]
 
 
-def mlp(sizes: Sequence[int], output: nn.Module | None = None) -> nn.Sequential:
-    """Linear layers of the given sizes with ReLU between them (and ``output`` at the end)."""
+def mlp(
+    sizes: Sequence[int], output: nn.Module | None = None, *, layer_norm: bool = False
+) -> nn.Sequential:
+    """Linear layers of the given sizes with ReLU between them (and ``output`` at the end);
+    with ``layer_norm``, a LayerNorm before each ReLU."""
     layers: list[nn.Module] = []
     for i, (a, b) in enumerate(itertools.pairwise(sizes)):
         layers.append(nn.Linear(a, b))
         if i < len(sizes) - 2:
+            if layer_norm:
+                layers.append(nn.LayerNorm(b))
             layers.append(nn.ReLU(inplace=True))
     if output is not None:
         layers.append(output)
@@ -111,21 +116,38 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """``n`` action-value networks ``Q_i(s, a)`` evaluated together (TD3 uses two)."""
+    """``n`` action-value networks ``Q_i(s, a)`` evaluated together (TD3 uses two, IBRL an
+    ensemble of five with LayerNorm)."""
 
-    def __init__(self, obs_size: int, act_size: int, hidden: Sequence[int], n: int = 1) -> None:
+    def __init__(
+        self,
+        obs_size: int,
+        act_size: int,
+        hidden: Sequence[int],
+        n: int = 1,
+        *,
+        layer_norm: bool = False,
+    ) -> None:
         super().__init__()
-        self.q = nn.ModuleList([mlp([obs_size + act_size, *hidden, 1]) for _ in range(n)])
+        self.q = nn.ModuleList(
+            [mlp([obs_size + act_size, *hidden, 1], layer_norm=layer_norm) for _ in range(n)]
+        )
 
-    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """``(n, B)`` values of the batch."""
+    def forward(
+        self, obs: torch.Tensor, action: torch.Tensor, members: Sequence[int] | None = None
+    ) -> torch.Tensor:
+        """``(n, B)`` values of the batch (of the listed ``members`` only, in their order)."""
         x = torch.cat([obs, action], dim=-1)
-        return torch.stack([q(x).squeeze(-1) for q in self.q])
+        nets = self.q if members is None else [self.q[i] for i in members]
+        return torch.stack([q(x).squeeze(-1) for q in nets])
 
-    def values(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+    def values(
+        self, obs: torch.Tensor, action: torch.Tensor, members: Sequence[int] | None = None
+    ) -> torch.Tensor:
         """`forward` without gradients and module calls: the same numbers, for acting."""
         with torch.no_grad():
             x = torch.cat([obs, action], dim=-1)
+            nets = self.q if members is None else [self.q[i] for i in members]
             return torch.stack(
-                [sequential_call(cast(nn.Sequential, q), x).squeeze(-1) for q in self.q]
+                [sequential_call(cast(nn.Sequential, q), x).squeeze(-1) for q in nets]
             )

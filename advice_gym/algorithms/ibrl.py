@@ -1,0 +1,165 @@
+"""IBRL: Imitation Bootstrapped Reinforcement Learning (Hu et al. 2023), on any advisors.
+
+At every step the agent acts with the candidate of higher value among its own (noisy) action
+and the advice on offer, scored by the target critic; the Bellman target makes the same choice
+at ``s'`` between the target actor's action and the stored next-state advice. The critic is
+pessimistic: an ensemble (5 members with LayerNorm by default, as in the authors' state-based
+configurations) whose target is the minimum over 2 members drawn at random at each update, and
+the actor ascends the minimum over all members. With ``beta`` the choice is sampled from
+``softmax(beta * Q)`` instead of taken by argmax, at acting and in the target alike.
+
+It is LEA-V's rule (eq. 5 and 6) with reuse 1, commitment 1 and that pessimistic critic.
+Acting scores the candidates with the members drawn for the latest update (the authors draw a
+fresh pair for every call); before the first update, with all of them.
+"""
+
+from __future__ import annotations
+
+from typing import Any, cast
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from pydantic import BaseModel, ConfigDict, Field
+
+from advice_gym.algorithms.common.buffer import Batch
+from advice_gym.algorithms.common.config import AdviceConfig, AgentConfig
+from advice_gym.algorithms.common.networks import Critic
+from advice_gym.algorithms.lea import LEAV, mask_invalid
+from advice_gym.algorithms.td3 import TD3
+from advice_gym.guided_env import GuidedEnv
+
+__all__ = ["IBRL", "IBRLOptions", "ibrl_act", "soft_choice"]
+
+
+class IBRLOptions(BaseModel):
+    """The options of ``ibrl`` (``advice.options``).
+
+    Attributes:
+        beta: ``None``: the higher-value candidate (argmax); a number: sample a candidate
+            with probabilities ``softmax(beta * Q)`` (the authors' soft IBRL uses 10).
+        ensemble: critic members.
+        target_members: the target's minimum is over this many members drawn at random.
+        layer_norm: LayerNorm in the critic's hidden layers.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    beta: float | None = Field(None, gt=0.0)
+    ensemble: int = Field(5, ge=1, le=16)
+    target_members: int = Field(2, ge=1)
+
+    layer_norm: bool = True
+
+    def model_post_init(self, context: Any) -> None:
+        """Refuse more target members than there are members."""
+        if self.target_members > self.ensemble:
+            raise ValueError(
+                f"target_members ({self.target_members}) is more than ensemble ({self.ensemble})"
+            )
+
+
+def soft_choice(
+    values: torch.Tensor, beta: float, generator: torch.Generator | None = None
+) -> torch.Tensor:
+    """Row-wise indices drawn from ``softmax(beta * values)``; ``-inf`` values are never drawn.
+
+    Examples:
+        >>> values = torch.tensor([[0.0, 1.0, -torch.inf]])
+        >>> torch.softmax(10 * values, dim=1).round(decimals=5).tolist()
+        [[5e-05, 0.99995, 0.0]]
+        >>> int(soft_choice(values, 10.0)[0]) in (0, 1)
+        True
+    """
+    probabilities = torch.softmax(beta * values, dim=1)
+    return torch.multinomial(probabilities, 1, generator=generator)[:, 0]
+
+
+class IBRL(LEAV):
+    """IBRL's learner: LEA-V's target (or its soft version) on a pessimistic ensemble critic.
+
+    Args:
+        obs_size: as `TD3`.
+        action_space: as `TD3`.
+        config: as `TD3`; its critic keys are replaced by the options' ensemble.
+        device: as `TD3`.
+        options: the method's options.
+    """
+
+    def __init__(
+        self,
+        obs_size: int,
+        action_space: spaces.Box,
+        config: AgentConfig,
+        device: str = "cpu",
+        *,
+        options: IBRLOptions,
+    ) -> None:
+        ensemble = {
+            "n_critics": options.ensemble,
+            "target_critics": options.target_members,
+            "critic_layer_norm": options.layer_norm,
+            "actor_q": "min",
+        }
+        super().__init__(obs_size, action_space, config.model_copy(update=ensemble), device)
+        self.options = options
+
+    def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
+        """The value at ``s'`` of IBRL's choice among the target actor's action and the
+        stored next-state advice: the best one, or one drawn from ``softmax(beta * Q)``."""
+        if self.options.beta is None:
+            return super().next_state_value(batch, next_obs)
+        if batch.next_advice is None or batch.next_advice_valid is None:
+            raise ValueError("IBRL needs the next-state advice stored with each transition")
+        student = self.target_action(next_obs)
+        candidates = torch.cat([self.tensor(batch.next_advice), student[:, None, :]], dim=1)
+        values = self.candidate_values(next_obs, candidates, "target", twin_min=True)
+        valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
+        values = mask_invalid(values, valid)
+        chosen = soft_choice(values, self.options.beta)
+        return values[torch.arange(len(chosen)), chosen]
+
+    @torch.no_grad()
+    def choose(
+        self,
+        obs: np.ndarray,
+        advice: np.ndarray,
+        valid: np.ndarray,
+        student_action: np.ndarray,
+        rng: np.random.Generator,
+    ) -> int:
+        """IBRL's choice at one state: an index into the advice, or ``K`` for the student."""
+        k = advice.shape[0]
+        candidates = np.concatenate(
+            [np.reshape(advice, (k, -1)), np.reshape(student_action, (1, -1))]
+        )
+        states = np.repeat(np.reshape(obs, (1, -1)), k + 1, axis=0)
+        critic = cast(Critic, self.critic_target)
+        scored = critic.values(self.tensor(states), self.tensor(candidates), self._members)
+        values = scored.min(dim=0).values.cpu().numpy()
+        values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
+        if self.options.beta is None:
+            return int(np.argmax(values))
+        logits = self.options.beta * (values - values.max())
+        probabilities = np.exp(logits) / np.exp(logits).sum()
+        return int(rng.choice(k + 1, p=probabilities))
+
+
+def ibrl_act(
+    agent: TD3,
+    obs: np.ndarray,
+    info: dict[str, Any],
+    guided: GuidedEnv[Any, Any] | None,
+    rng: np.random.Generator,
+    advice: AdviceConfig,
+) -> np.ndarray:
+    """IBRL's acting rule: the student's noisy action or an advisor's, whichever the target
+    critic values more; an advisor's is executed for this one step."""
+    student = agent.act(obs, rng)
+    if guided is None or not isinstance(agent, IBRL):
+        return student
+    best = agent.choose(obs, info["advice"], info["advice_valid"], student, rng)
+    if best < guided.num_advisors:
+        guided.commit(best, steps=1)
+        return np.zeros_like(student)  # the wrapper executes the advisor's action
+    return student

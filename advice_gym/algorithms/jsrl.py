@@ -1,0 +1,138 @@
+"""JSRL: Jump-Start Reinforcement Learning (Uchendu et al. 2022), with an advisor as guide.
+
+The guide (the library's one advisor) acts for the first ``h`` steps of each episode and the
+student after that, with its exploration noise; the student learns off-policy from every
+transition, the guide's included. ``h`` runs through ``stages + 1`` values from the task's time
+limit (or ``max_horizon``) down to 0. With the ``curriculum`` strategy it steps down after an
+evaluation of the student alone whose return reaches the best so far, less ``tolerance`` times
+its size; with ``random``, each episode draws ``h`` uniformly below the largest value.
+
+The library ``jumpstart-rl`` judges the curriculum by evaluations of the combined policy (guide,
+then student) at the current ``h``; here the trainer's evaluations of the student alone decide,
+which costs no extra episodes.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from gymnasium import spaces
+from pydantic import BaseModel, ConfigDict, Field
+
+from advice_gym.algorithms.common.config import AdviceConfig, AgentConfig
+from advice_gym.algorithms.td3 import TD3
+from advice_gym.guided_env import NO_ACTION, GuidedEnv
+
+__all__ = ["JSRL", "JSRLOptions", "jsrl_act"]
+
+DEFAULT_HORIZON = 1000
+"""``h``'s first value when neither ``max_horizon`` nor the task's time limit says one."""
+
+
+class JSRLOptions(BaseModel):
+    """The options of ``jsrl`` (``advice.options``).
+
+    Attributes:
+        strategy: ``curriculum`` (``h`` steps down as the student improves) or ``random``.
+        stages: the number of steps from the largest ``h`` to 0.
+        max_horizon: the largest ``h``; ``None``: the task's time limit.
+        tolerance: ``curriculum``: step down when an evaluation reaches
+            ``best - tolerance * |best|``.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    strategy: Literal["curriculum", "random"] = "curriculum"
+    stages: int = Field(10, ge=1)
+    max_horizon: int | None = Field(None, ge=1)
+    tolerance: float = Field(0.05, ge=0.0)
+
+
+class JSRL(TD3):
+    """TD3 with JSRL's guide horizon, kept with the learner in checkpoints.
+
+    Examples:
+        >>> import gymnasium as gym
+        >>> agent = JSRL(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(8,)),
+        ...              options=JSRLOptions(stages=4, max_horizon=200))
+        >>> agent.horizons, agent.horizon
+        ([200, 150, 100, 50, 0], 200)
+        >>> [agent.after_evaluation(r)["jsrl_horizon"] for r in (-900, -950, -800, -700)]
+        [200.0, 200.0, 150.0, 100.0]
+    """
+
+    def __init__(
+        self,
+        obs_size: int,
+        action_space: spaces.Box,
+        config: AgentConfig,
+        device: str = "cpu",
+        *,
+        options: JSRLOptions,
+    ) -> None:
+        super().__init__(obs_size, action_space, config, device)
+        self.options = options
+        self.max_horizon = options.max_horizon
+        self.stage = 0
+        self.best = -np.inf
+
+    @property
+    def horizons(self) -> list[int]:
+        """``h``'s values, largest first, ending at 0 (empty until the largest is known)."""
+        if self.max_horizon is None:
+            return []
+        n = self.options.stages
+        return [round(self.max_horizon * (n - i) / n) for i in range(n + 1)]
+
+    @property
+    def horizon(self) -> int:
+        """The current ``h`` of the curriculum."""
+        return self.horizons[self.stage] if self.max_horizon is not None else 0
+
+    def episode_horizon(self, time_limit: int | None, rng: np.random.Generator) -> int:
+        """``h`` for an episode that starts now."""
+        if self.max_horizon is None:
+            self.max_horizon = int(time_limit or DEFAULT_HORIZON)
+        if self.options.strategy == "random":
+            return int(rng.integers(0, self.max_horizon))
+        return self.horizon
+
+    def after_evaluation(self, student_return: float) -> dict[str, float]:
+        """The curriculum's step: down one stage when the return reaches the tolerated best."""
+        if self.options.strategy == "curriculum":
+            if self.best == -np.inf:
+                self.best = student_return
+            elif student_return >= self.best - self.options.tolerance * abs(self.best):
+                self.stage = min(self.stage + 1, self.options.stages)
+            self.best = max(self.best, student_return)
+        return {"jsrl_horizon": float(self.horizon)}
+
+    def extra_state(self) -> dict[str, Any]:
+        """The curriculum's position."""
+        return {"stage": self.stage, "best": float(self.best), "max_horizon": self.max_horizon or 0}
+
+    def load_extra_state(self, state: dict[str, Any]) -> None:
+        """Restore `extra_state`."""
+        if state:
+            self.stage, self.best = int(state["stage"]), float(state["best"])
+            self.max_horizon = int(state["max_horizon"]) or None
+
+
+def jsrl_act(
+    agent: TD3,
+    obs: np.ndarray,
+    info: dict[str, Any],
+    guided: GuidedEnv[Any, Any] | None,
+    rng: np.random.Generator,
+    advice: AdviceConfig,
+) -> np.ndarray:
+    """JSRL's acting rule: at an episode's first step, hand the next ``h`` steps to the guide
+    (advisor 0); the student acts, with its noise, once they are over."""
+    if guided is not None and isinstance(agent, JSRL) and int(info["acted_by"]) == NO_ACTION:
+        time_limit = getattr(guided.spec, "max_episode_steps", None)
+        h = agent.episode_horizon(time_limit, rng)
+        if h > 0:
+            guided.commit(0, steps=h)
+            return np.zeros(agent.act_size, np.float32)  # the wrapper executes the guide
+    return agent.act(obs, rng)
