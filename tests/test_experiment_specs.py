@@ -82,9 +82,11 @@ def test_paper_specs_start(path, tmp_path):
         assert (run.folder / "metrics.csv").read_text().count("\n") >= 2
 
 
-def _fake_sweep(root: Path, spec_path: Path, final_return) -> None:
+def _fake_sweep(root: Path, spec_path: Path, final_return, seeds=None) -> None:
     """Metrics for every run of a cpu spec: 15 evaluations rising to ``final_return(run)``."""
     spec = load_spec(spec_path)
+    if seeds is not None:
+        spec = spec.model_copy(update={"seeds": tuple(seeds)})
     folder = root / spec_path.stem
     folder.mkdir(parents=True)
     (folder / "spec.json").write_text(spec.model_dump_json())
@@ -94,41 +96,50 @@ def _fake_sweep(root: Path, spec_path: Path, final_return) -> None:
         rows = ["step,eval_return"]
         rows += [f"{(i + 1) * 10000},{top * min(1.0, (i + 1) / 5):.3f}" for i in range(15)]
         (run.folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+        (run.folder / "done.json").write_text("{}")
 
 
-def test_the_claims_are_judged_from_the_sweeps(tmp_path):
+def _claims_module():
     import importlib.util
 
     module_spec = importlib.util.spec_from_file_location("claims", EXPERIMENTS / "claims.py")
     claims = importlib.util.module_from_spec(module_spec)
     module_spec.loader.exec_module(claims)
     claims.REPS = 200
+    return claims
 
-    def fig4(run):  # LEA-V as DDPG whatever the library; LEA-P loses 20 per random advisor
-        k = int(run.library[-1]) if run.library.startswith("random") else 0
-        return 300 + run.seed - (20 * k if run.method == "lea-p" else 0)
 
-    def fig5(run):  # with the weak advisor LEA-V gains, RPL loses
-        gains = {"lea-v": 50, "rpl": -100}
-        return 600 + run.seed + (gains.get(run.method, 0) if run.library == "weak" else 0)
+def fig4(run):  # LEA-V as DDPG whatever the library; LEA-P loses 20 per random advisor
+    k = int(run.library[-1]) if run.library.startswith("random") else 0
+    return 300 + run.seed - (20 * k if run.method == "lea-p" else 0)
 
-    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", fig4)
-    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig5-advisor-quality.yaml", fig5)
+
+def fig5(run):  # with the weak advisor LEA-V gains, RPL loses
+    gains = {"lea-v": 50, "rpl": -100}
+    return 600 + run.seed + (gains.get(run.method, 0) if run.library == "weak" else 0)
+
+
+@pytest.mark.parametrize("seeds", [None, range(5)], ids=["3 seeds", "5 seeds"])
+def test_the_claims_are_judged_from_the_sweeps(tmp_path, seeds):
+    claims = _claims_module()
+    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", fig4, seeds)
+    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig5-advisor-quality.yaml", fig5, seeds)
     rows = claims.claims(tmp_path)
-    verdicts = {(claim, text): verdict for claim, text, _, verdict in rows}
-    assert [v for (c, _), v in verdicts.items() if c == "C1"] == ["held"] * 3
-    assert [v for (c, _), v in verdicts.items() if c == "C2"] == ["held"]
-    assert verdicts[("C3", "weak advisor: IQM LEA-V - IQM DDPG >= 0")] == "held"
-    assert verdicts[("C3", "weak advisor: IQM DDPG - IQM RPL > 0")] == "held"
-    assert [v for (c, _), v in verdicts.items() if c in ("C4", "C5")] == ["not run"] * 2
+    by_claim: dict[str, list[str]] = {}
+    for _, verdict in rows:
+        by_claim.setdefault(verdict.claim.id, []).append(verdict.verdict)
+    if seeds is None:  # the spec's 3 seeds: no verdict
+        assert set(by_claim["C1"] + by_claim["C2"] + by_claim["C3"]) <= {"too few seeds"}
+    else:
+        assert by_claim["C1"] == ["held"] * 3
+        assert by_claim["C2"] == ["held"] * 6  # LEA-V above LEA-P, LEA-P below DDPG, k = 1-3
+        assert by_claim["C3"][:2] == ["held", "held"]
+        assert by_claim["C3"][2:] == ["did not hold"] * 3  # a tie is not "sooner"
+    assert set(by_claim["C4"] + by_claim["C5"]) == {"not run"}
 
 
 def test_the_critic_table_sets_each_critic_beside_what_it_estimates(tmp_path):
-    import importlib.util
-
-    module_spec = importlib.util.spec_from_file_location("claims", EXPERIMENTS / "claims.py")
-    claims = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(claims)
+    claims = _claims_module()
     _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", lambda run: 100.0)
     spec = load_spec(EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml")
     for run in spec.runs(tmp_path / "fig4-random-advisors"):

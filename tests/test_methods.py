@@ -72,8 +72,9 @@ def test_a_new_method_is_one_entry(tmp_path):
         result = Trainer(config, [zero]).run()
         (row,) = csv.DictReader(result.metrics_csv.open())
         assert 0.3 < float(row["acted_zero"]) < 0.7  # about half the steps after the warm-up
+        no_random = config.advice.model_copy(update={"random_advisor": False})
         with pytest.raises(ValueError, match="needs at least 1 advisor"):
-            Trainer(config, [])
+            Trainer(config.model_copy(update={"advice": no_random}), [])
     finally:
         del METHODS["toy"]
 

@@ -29,11 +29,12 @@ NO_LIBRARY = "no-advice"
 """The library name of methods that use no advisor (DDPG/TD3): they run once per variant."""
 
 
-CLAIM_KINDS = ("ratio", "difference", "above", "sooner")
-"""What a pre-registered claim compares (each over seeds, with a 95% bootstrap interval):
-``ratio``: IQM(a) / IQM(b) > bound; ``difference``: IQM(a) - IQM(b) > bound; ``above``:
-IQM(a) > bound (a fixed level, such as an advisor's return); ``sooner``: the median time to the
-spec's threshold of ``b`` minus that of ``a`` > bound (steps; 0 by default)."""
+CLAIM_KINDS = ("ratio", "difference", "above", "below", "near", "sooner")
+"""What a pre-registered claim compares, each over seeds with a 95% bootstrap interval:
+``ratio``: IQM(a) / IQM(b) > bound; ``difference``: IQM(a) - IQM(b) > bound; ``above`` and
+``below``: IQM(a) > bound or < bound (a fixed level, such as an advisor's return); ``near``:
+|IQM(a) / ref - 1| < tolerance, ref IQM(b) or else bound; ``sooner``: the median time to the
+spec's threshold of b minus that of a > bound (steps, 0 by default)."""
 
 
 class Claim(BaseModel):
@@ -44,7 +45,8 @@ class Claim(BaseModel):
         kind: one of `CLAIM_KINDS`.
         a: the condition the claim is about, ``method/library/variant``.
         b: the condition it is compared with (``ratio``, ``difference``, ``sooner``).
-        bound: the value the statistic must exceed.
+        bound: the value the statistic must pass (``near``: the level, when there is no b).
+        tolerance: ``near``: the relative distance allowed.
         at_step: score the runs at this step (the mean of the last evaluations up to it)
             instead of at their end.
         text: what the claim says, in words (optional).
@@ -62,6 +64,7 @@ class Claim(BaseModel):
     a: str
     b: str | None = None
     bound: float = 0.0
+    tolerance: float = Field(0.2, gt=0.0)
     at_step: int | None = Field(None, ge=1)
     text: str | None = None
 
@@ -81,8 +84,11 @@ class Claim(BaseModel):
 
     def model_post_init(self, context: Any) -> None:
         """A comparison names both sides, a level names one."""
-        if (self.kind == "above") != (self.b is None):
-            needs = "no b (it compares a with bound)" if self.kind == "above" else "a and b"
+        level = self.kind in ("above", "below")
+        if (level and self.b is not None) or (
+            self.kind in ("ratio", "difference", "sooner") and self.b is None
+        ):
+            needs = "no b (it compares a with bound)" if level else "a and b"
             raise ValueError(f"claim {self.id}: a {self.kind!r} claim takes {needs}")
 
 
