@@ -134,7 +134,7 @@ def test_interrupted_and_resumed_runs_match(tmp_path, method, advisors):
 @pytest.mark.parametrize("preset", ["modern", "authors"])
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_both_presets_run_every_method(tmp_path, preset, method):
-    advisors = {"none": [], "rpl": [PD]}.get(method, [PD, ANTI])
+    advisors = [] if method == "none" else [PD] if METHODS[method].max_advisors == 1 else [PD, ANTI]
     extra = {"preset": preset, "agent.train_freq": 100, "agent.gradient_steps": 20}
     if method == "finetune":
         pytest.importorskip("torch")

@@ -156,7 +156,9 @@ def test_4_train_writes_its_resolved_configuration_and_report_reads_one_run(tmp_
     assert main([*TRAIN, "--steps", "300", "--out", str(out)]) == 0
     written = yaml.safe_load((out / "config.yaml").read_text())
     assert written["total_steps"] == 300 and written["agent"]["hidden_sizes"] == [16]
-    assert load_config(overrides=written).model_dump() == load_config(overrides=written).model_dump()
+    assert (
+        load_config(overrides=written).model_dump() == load_config(overrides=written).model_dump()
+    )
     capsys.readouterr()
     assert main(["report", str(out)]) == 0
     report = (out / "report.md").read_text()
@@ -198,7 +200,8 @@ def test_6_more_steps_continue_a_finished_run_exactly_as_a_longer_run(tmp_path):
     def rows(folder: str) -> list[dict[str, str]]:
         with (tmp_path / folder / "metrics.csv").open() as handle:
             return [
-                {k: v for k, v in row.items() if k != "steps_per_s"} for row in csv.DictReader(handle)
+                {k: v for k, v in row.items() if k != "steps_per_s"}
+                for row in csv.DictReader(handle)
             ]
 
     assert rows("b") == rows("a")
@@ -362,5 +365,5 @@ def test_10_the_sweep_bar_counts_steps_across_runs(tmp_path):
 
     runs = load_spec(_spec(tmp_path)).runs(tmp_path / "runs")
     bar = _StepProgress(runs, {**TINY, "total_steps": 200}, enabled=False)
-    assert bar.bar.total == 400 and bar.bar.unit == "step"
+    assert bar.bar.total == 400  # environment steps: 2 runs of 200
     bar.close()

@@ -1,0 +1,184 @@
+"""IBRL, JSRL and the ensemble critic, against hand computations on small batches."""
+
+from __future__ import annotations
+
+import csv
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from advice_gym import CallableAdvisor, GuidedEnv  # noqa: E402
+from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config  # noqa: E402
+from advice_gym.algorithms.common.buffer import Batch  # noqa: E402
+from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act, soft_choice  # noqa: E402
+from advice_gym.algorithms.jsrl import JSRL, JSRLOptions  # noqa: E402
+
+PENDULUM = gym.make("Pendulum-v1")
+
+
+def _batch(rng: np.random.Generator, n: int = 8, k: int = 2) -> Batch:
+    return Batch(
+        obs=rng.normal(size=(n, 3)).astype(np.float32),
+        actions=rng.uniform(-2, 2, (n, 1)).astype(np.float32),
+        rewards=rng.normal(size=n).astype(np.float32),
+        next_obs=rng.normal(size=(n, 3)).astype(np.float32),
+        terminated=np.zeros(n, np.float32),
+        advice=None,
+        advice_valid=None,
+        next_advice=rng.uniform(-2, 2, (n, k, 1)).astype(np.float32),
+        next_advice_valid=np.ones((n, k), bool),
+    )
+
+
+def test_the_target_is_the_minimum_over_the_drawn_members():
+    config = AgentConfig(algorithm="td3", hidden_sizes=(16,), n_critics=5, target_critics=2)
+    agent = TD3(3, PENDULUM.action_space, config)
+    torch.manual_seed(0)
+    agent.draw_target_members()
+    members = agent._members
+    assert len(members) == 2 and members == sorted(set(members))
+    next_obs = torch.randn(6, 3)
+    torch.manual_seed(1)
+    got = agent.next_state_value(_batch(np.random.default_rng(0)), next_obs)
+    torch.manual_seed(1)  # the same target smoothing noise
+    action = agent.target_action(next_obs)
+    every = agent.critic_target(next_obs, action)  # (5, 6)
+    by_hand = torch.minimum(every[members[0]], every[members[1]])
+    torch.testing.assert_close(got, by_hand)
+    assert not torch.equal(got, every.min(dim=0).values) or members == [0, 1]
+
+
+def test_layer_norm_and_the_actor_ascending_the_minimum():
+    config = AgentConfig(hidden_sizes=(16,), n_critics=3, critic_layer_norm=True, actor_q="min")
+    agent = TD3(3, PENDULUM.action_space, config)
+    assert any(isinstance(m, torch.nn.LayerNorm) for m in agent.critic.q[0])
+    obs = torch.randn(4, 3)
+    action = agent.actor(obs)
+    torch.testing.assert_close(
+        agent.policy_value(obs, action), agent.critic(obs, action).min(dim=0).values
+    )
+
+
+def test_ibrl_target_is_the_best_candidate_under_the_pessimistic_critic():
+    agent = IBRL(
+        3,
+        PENDULUM.action_space,
+        AgentConfig(algorithm="td3", hidden_sizes=(16,)),
+        options=IBRLOptions(),
+    )
+    assert agent.config.n_critics == 5 and agent.config.target_critics == 2
+    batch = _batch(np.random.default_rng(1))
+    next_obs = torch.as_tensor(batch.next_obs)
+    torch.manual_seed(2)
+    agent.draw_target_members()
+    members = list(agent._members)
+    torch.manual_seed(3)
+    got = agent.next_state_value(batch, next_obs)
+    torch.manual_seed(3)
+    student = agent.target_action(next_obs)
+    candidates = [torch.as_tensor(batch.next_advice[:, i]) for i in range(2)] + [student]
+    values = torch.stack(
+        [agent.critic_target(next_obs, c)[members].min(dim=0).values for c in candidates], dim=1
+    )
+    torch.testing.assert_close(got, values.max(dim=1).values)
+
+
+def test_soft_choice_follows_softmax():
+    values = torch.tensor([[0.0, 1.0, -torch.inf]]).repeat(4000, 1)
+    drawn = soft_choice(values, beta=1.0, generator=torch.Generator().manual_seed(0))
+    share = float((drawn == 1).float().mean())
+    assert abs(share - np.exp(1) / (1 + np.exp(1))) < 0.03  # 0.731
+    assert not (drawn == 2).any()  # -inf is never drawn
+    sharp = soft_choice(values[:10], beta=1e4)
+    assert (sharp == 1).all()
+
+
+@pytest.mark.parametrize("advice", [2.0, -2.0])
+def test_ibrl_acts_with_the_advisor_for_one_step_when_the_critic_prefers_it(advice):
+    advisor = CallableAdvisor(lambda obs: np.full((len(obs), 1), advice), name="push")
+    env = GuidedEnv(gym.make("Pendulum-v1"), [advisor], random_advisor=False)
+    options = IBRLOptions(layer_norm=False)
+    agent = IBRL(3, env.action_space, AgentConfig(hidden_sizes=(16,)), options=options)
+    with torch.no_grad():  # Q(s, a) = 10 (a + 5): the larger action is worth more
+        for q in agent.critic_target.q:
+            for param in q.parameters():
+                param.zero_()
+            q[0].weight[0, 3] = 1.0  # the action input
+            q[0].bias[0] = 5.0  # stays positive through the ReLU
+            q[-1].weight[0, 0] = 10.0
+    obs, info = env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    action = ibrl_act(agent, obs, info, env, rng, load_config().advice)
+    _, _, _, _, info = env.step(action)
+    if advice > 0:  # +2 is the largest action: the advisor's wins, for one step
+        assert int(info["acted_by"]) == 0 and float(info["executed_action"][0]) == 2.0
+    else:  # -2 is the smallest: the student's own noisy action wins
+        assert int(info["acted_by"]) == -1 and float(info["executed_action"][0]) > -2.0
+    assert env.committed_advisor is None  # one step only
+
+
+def test_commit_for_a_number_of_steps():
+    advisor = CallableAdvisor(lambda obs: np.zeros((len(obs), 1)), name="zero")
+    env = GuidedEnv(gym.make("Pendulum-v1"), [advisor], commitment=5)
+    env.reset(seed=0)
+    env.commit("zero", steps=3)
+    acted = [int(env.step(env.action_space.sample())[4]["acted_by"]) for _ in range(5)]
+    assert acted == [0, 0, 0, -1, -1]
+    with pytest.raises(ValueError, match="steps must be an integer >= 1"):
+        env.commit(0, steps=0)
+
+
+def test_jsrl_hands_the_first_h_steps_of_each_episode_to_the_guide(tmp_path):
+    guide = CallableAdvisor(lambda obs: np.full((len(obs), 1), 1.5), name="guide")
+    config = load_config(
+        overrides={
+            "env_id": "Pendulum-v1",
+            "advice.method": "jsrl",
+            "advice.options": {"max_horizon": 40, "stages": 4},
+            "agent.hidden_sizes": [16],
+            "agent.batch_size": 32,
+            "agent.warmup_steps": 0,
+            "total_steps": 400,
+            "eval_every": 400,
+            "eval_episodes": 1,
+            "out_dir": str(tmp_path),
+            "progress": False,
+            "tensorboard": False,
+        }
+    )
+    trainer = Trainer(config, [guide])
+    assert trainer.names == ["guide"]  # no random advisor beside the guide
+    trainer.run()
+    (row,) = csv.DictReader((tmp_path / "metrics.csv").open())
+    assert float(row["acted_guide"]) == pytest.approx(80 / 400)  # 40 steps of each 200-step episode
+    assert float(row["jsrl_horizon"]) == 40.0  # the first evaluation sets the best, no step yet
+    stored = trainer.buffer.actions[: trainer.buffer.size]
+    assert np.all(stored[:40] == 1.5) and np.all(stored[200:240] == 1.5)  # the guide's, stored
+
+
+def test_jsrl_random_horizons_and_its_state_in_checkpoints():
+    options = JSRLOptions(strategy="random", max_horizon=50)
+    agent = JSRL(3, PENDULUM.action_space, AgentConfig(hidden_sizes=(8,)), options=options)
+    rng = np.random.default_rng(0)
+    drawn = {agent.episode_horizon(None, rng) for _ in range(200)}
+    assert min(drawn) >= 0 and max(drawn) < 50 and len(drawn) > 20
+    curriculum = JSRL(
+        3,
+        PENDULUM.action_space,
+        AgentConfig(hidden_sizes=(8,)),
+        options=JSRLOptions(max_horizon=100, stages=2),
+    )
+    for ret in (-500, -400, -300):
+        curriculum.after_evaluation(ret)
+    assert curriculum.horizon == 0
+    restored = JSRL(
+        3,
+        PENDULUM.action_space,
+        AgentConfig(hidden_sizes=(8,)),
+        options=JSRLOptions(max_horizon=100, stages=2),
+    )
+    restored.load_state_dict(curriculum.state_dict())
+    assert (restored.stage, restored.best, restored.horizon) == (2, -300.0, 0)
