@@ -22,12 +22,12 @@ import yaml
 
 pytest.importorskip("torch")
 
-from adapters.cli import main  # noqa: E402
-from adapters.experiments.runner import run_one  # noqa: E402
-from adapters.experiments.spec import load_spec  # noqa: E402
-from advice_gym import CallableAdvisor, GuidedEnv  # noqa: E402
-from advice_gym.algorithms import Trainer, load_config  # noqa: E402
-from advice_gym.algorithms.trainer import TrainingInterrupted  # noqa: E402
+from adapters.cli import main
+from adapters.experiments.runner import run_one
+from adapters.experiments.spec import load_spec
+from advice_gym import CallableAdvisor, GuidedEnv
+from advice_gym.algorithms import Trainer, load_config
+from advice_gym.algorithms.trainer import TrainingInterrupted
 
 TINY = {
     "env_id": "Pendulum-v1",
