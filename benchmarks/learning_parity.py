@@ -335,12 +335,12 @@ def report(into: Path, last: int) -> Path:
     """Write ``report.md`` and ``curves.png`` into ``into`` from the runs published there."""
     from rliable import metrics as rmetrics
 
-    from adapters.experiments.report import interval_estimates
+    from adapters.experiments.statistics import interval_estimates
 
     found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
     episodes: dict[tuple[str, str, str], list[tuple[float, float]]] = {}
     seconds: dict[tuple[str, str, str, str], list[tuple[int, float]]] = {}  # by machine too
-    seeds: set[int] = set()
+    seeds: dict[tuple[str, str], set[int]] = {}  # by task and algorithm
     for metrics in sorted(into.glob("*/*/*/seed*/metrics.csv")):
         env_id, algorithm, library = metrics.parts[-5:-2]
         found.setdefault((env_id, algorithm, library), []).append(_read(metrics.parent))
@@ -352,7 +352,7 @@ def report(into: Path, last: int) -> Path:
         seconds.setdefault((env_id, algorithm, library, machine_name), []).append(
             (seed, info["train_seconds"])
         )
-        seeds.add(seed)
+        seeds.setdefault((env_id, algorithm), set()).add(seed)
     if not found:
         raise SystemExit(f"{into}: no finished run")
 
@@ -371,16 +371,18 @@ def report(into: Path, last: int) -> Path:
 
     tasks = sorted({(e, a) for e, a, _ in found})
     steps = max(int(s[-1]) for runs in found.values() for s, _ in runs)
-    command = (
-        "python benchmarks/learning_parity.py "
-        f"--envs {' '.join(sorted({e for e, _ in tasks}))} "
-        f"--algorithms {' '.join(sorted({a for _, a in tasks}))} "
-        f"--seeds {' '.join(map(str, sorted(seeds)))} --steps {steps} --last {last}"
-    )
+    commands = [
+        f"`python benchmarks/learning_parity.py --envs {env_id} --algorithms {algorithm} "
+        f"--seeds {' '.join(map(str, sorted(seeds[(env_id, algorithm)])))} --steps {steps} "
+        f"--last {last}`"
+        for env_id, algorithm in tasks
+    ]
     lines = [
         "# Learning parity: advice-gym against Stable-Baselines3",
         "",
-        f"Command: `{command}`",
+        "Commands, one per task and algorithm with the seeds it has:",
+        "",
+        *(f"- {c}" for c in commands),
         "",
         "Final return per seed: the mean of the evaluations of the last "
         f"{last} saved policies (each deterministic, on the same evaluation seeds). IQM over "

@@ -1,8 +1,8 @@
-# The README's main job: the shortest comparison of the paper's experiments whose difference
-# lies beyond its confidence interval. From Fig. 5 at the scale of a 2-core machine
-# (experiments/cpu/fig5-advisor-quality.yaml, the same runs): with one weak advisor (DDPG on
-# Hopper-v5 after 5,000 steps), residual learning stays at the advisor's level while DDPG
-# doubles it, and LEA-V stays within DDPG's interval.
+# The README's main job: from Fig. 5 at the scale of a 2-core machine
+# (experiments/cpu/fig5-advisor-quality.yaml, the same runs): LEA-V, residual learning and DDPG
+# with one weak advisor (DDPG on Hopper-v5 after 5,000 steps), 3 seeds each. Residual learning
+# stays at the advisor's level while DDPG doubles it; with 3 seeds a condition the report's
+# brackets are not 95% intervals, and the claims tool gives no verdict on them.
 name: main (LEA-V, RPL and DDPG with a weak advisor, Hopper-v5)
 base:
   env_id: Hopper-v5

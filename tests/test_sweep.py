@@ -231,7 +231,7 @@ def test_bootstrap_intervals_are_remade_exactly_and_leave_numpys_stream_alone():
     pytest.importorskip("rliable")
     from rliable import metrics as rmetrics
 
-    from adapters.experiments.report import interval_estimates
+    from adapters.experiments.statistics import interval_estimates
 
     finals = {"run": np.array([963.0, 397.0, 325.0, 477.0, 1366.0])[:, None]}
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import json
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -23,6 +22,7 @@ from numpy.typing import NDArray
 
 from adapters._optional import require
 from adapters.experiments.spec import NO_LIBRARY, SweepSpec
+from adapters.experiments.statistics import EMA_SPAN, ema, interval_estimates, time_to_threshold
 
 __all__ = [
     "Condition",
@@ -32,12 +32,6 @@ __all__ = [
     "write_report",
     "write_run_report",
 ]
-
-EMA_SPAN = 10
-"""The smoothing of the curves: an exponential moving average over 10 evaluations."""
-BOOTSTRAP_SEED = 0
-"""The seed of every bootstrap resampling, so that a report is remade exactly."""
-
 
 @dataclass
 class Condition:
@@ -63,21 +57,6 @@ class Condition:
         """``(seeds, evaluations)``, cut to the evaluations every seed has."""
         n = min(len(r) for r in self.returns)
         return np.stack([r[:n] for r in self.returns])
-
-
-def ema(values: NDArray[np.float64], span: int = EMA_SPAN) -> NDArray[np.float64]:
-    """Exponential moving average along the last axis, ``alpha = 2 / (span + 1)``.
-
-    Examples:
-        >>> ema(np.array([0.0, 10.0, 10.0]), span=3).round(2).tolist()
-        [0.0, 5.0, 7.5]
-    """
-    alpha = 2.0 / (span + 1.0)
-    out = np.empty_like(values, dtype=np.float64)
-    out[..., 0] = values[..., 0]
-    for i in range(1, values.shape[-1]):
-        out[..., i] = alpha * values[..., i] + (1 - alpha) * out[..., i - 1]
-    return out
 
 
 def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
@@ -120,11 +99,7 @@ def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
 
 def _time_to(threshold: float, cond: Condition) -> float:
     """Median over seeds of the first step where the smoothed return reaches ``threshold``."""
-    times = []
-    for r in cond.returns:
-        hit = np.flatnonzero(ema(r) >= threshold)
-        times.append(cond.steps[hit[0]] if len(hit) else np.inf)
-    return float(np.median(times))
+    return float(np.median([time_to_threshold(cond.steps, r, threshold) for r in cond.returns]))
 
 
 def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Path:
@@ -156,6 +131,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
         "of improvement over the method `none` (no advice) of the same variant (or the only",
         "`none` condition when the sweep runs it in one variant), with its CI.",
         "",
+        TABLE_START,
         "| method | library | seeds | final, mean ± std | IQM [95% CI] | IQM / none | P(> none) |"
         + (" time to threshold |" if spec.threshold is not None else ""),
         "|---|---|---|---|---|---|---|" + ("---|" if spec.threshold is not None else ""),
@@ -176,14 +152,22 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
             improvement = (
                 f"{float(p_est['pair']):.2f} [{p_ci['pair'][0, 0]:.2f}, {p_ci['pair'][1, 0]:.2f}]"
             )
+        few = "†" if len(finals) < spec.min_seeds else ""
         row = (
-            f"| {cond.label} | {cond.library} | {len(finals)} | {finals.mean():.1f} ± "
+            f"| {cond.label} | {cond.library} | {len(finals)}{few} | {finals.mean():.1f} ± "
             f"{finals.std():.1f} | {float(estimates[key][0]):.1f} [{low:.1f}, {high:.1f}] | "
             f"{ratio} | {improvement} |"
         )
         if spec.threshold is not None:
             row += f" {_time_to(spec.threshold, cond):.0f} |"
         lines.append(row)
+    lines.append(TABLE_END)
+    if any(len(c.returns) < spec.min_seeds for c in conditions):
+        lines += [
+            "",
+            f"† Fewer than {spec.min_seeds} seeds: the bracket is not a 95% CI. With 3 seeds "
+            "the IQM trims nothing (it is the mean) and its interval is the range of the seeds.",
+        ]
     if spec.threshold is not None:
         lines += [
             "",
@@ -199,6 +183,10 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     report.write_text("\n".join(lines))
     return report
 
+
+TABLE_START = "<!-- --8<-- [start:table] -->"
+TABLE_END = "<!-- --8<-- [end:table] -->"
+"""Around a report's table: the results pages include it from there (pymdownx.snippets)."""
 
 RUN_LAST_EVALUATIONS = 3
 """A single run's final return in its report: the mean of this many last evaluations."""
@@ -325,27 +313,6 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-def interval_estimates(scores: Any, func: Any, reps: int = 2000) -> tuple[Any, Any]:
-    """rliable's ``get_interval_estimates``: point estimates and stratified-bootstrap 95%
-    intervals, from a fixed resampling stream, so that a report is remade exactly.
-
-    rliable's stratified bootstraps draw their resamples from numpy's global stream whatever
-    ``random_state`` says, so that stream is seeded for the call and then put back as it was.
-    """
-    rly = require("rliable.library", "experiments", "Bootstrap confidence intervals")
-    caller_stream = np.random.get_state()
-    np.random.seed(BOOTSTRAP_SEED)
-    try:
-        with warnings.catch_warnings():
-            # rliable hands its RandomState to arch, which now asks for it under another name
-            warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
-            return rly.get_interval_estimates(
-                scores, func, reps=reps, random_state=np.random.RandomState(BOOTSTRAP_SEED)
-            )
-    finally:
-        np.random.set_state(caller_stream)
 
 
 def _thousands() -> Any:

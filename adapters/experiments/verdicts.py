@@ -157,11 +157,11 @@ def _near(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
     a = scores.score(claim.a, claim.at_step)
     tol = claim.tolerance
     if claim.b is None:
-        text = f"|IQM {claim.a}{_at(claim)} / {claim.bound:g} - 1| < {tol:g}"
+        text = f"abs(IQM {claim.a}{_at(claim)} / {claim.bound:g} - 1) < {tol:g}"
         est, low, high = bootstrap(lambda x: abs(iqm(x) / claim.bound - 1), [a], reps)
     else:
         b = scores.score(claim.b, claim.at_step)
-        text = f"|IQM {claim.a} / IQM {claim.b}{_at(claim)} - 1| < {tol:g}"
+        text = f"abs(IQM {claim.a} / IQM {claim.b}{_at(claim)} - 1) < {tol:g}"
         est, low, high = bootstrap(lambda x, y: abs(iqm(x) / iqm(y) - 1), [a, b], reps)
     return text, _fmt(est, low, high), _side(low, high, tol, above=False)
 

@@ -308,7 +308,8 @@ def validation_problems(error: ValidationError, prefix: str = "") -> list[str]:
         >>> try:
         ...     TrainConfig.model_validate({"total_stepz": 5, "advice": {"commitment": 0}})
         ... except ValidationError as error:
-        ...     print("\n".join(validation_problems(error)))
+        ...     for problem in validation_problems(error):
+        ...         print(problem)
         advice.commitment: must be greater than or equal to 1 (got 0)
         total_stepz: unknown key
     """
