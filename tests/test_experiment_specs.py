@@ -166,3 +166,24 @@ def test_the_main_job_is_a_part_of_fig5_at_cpu_scale(tmp_path):
     assert all(fig5.libraries[name] == lib for name, lib in main_job.libraries.items())
     runs = {r.id for r in main_job.runs(tmp_path)}
     assert runs <= {r.id for r in fig5.runs(tmp_path)} and len(runs) == 9
+
+
+MODERN = sorted((EXPERIMENTS / "modern").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", MODERN, ids=lambda p: p.stem)
+def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path, tmp_path):
+    from adapters.experiments.checks import check_runs
+    from advice_gym.algorithms import METHODS
+
+    spec = load_spec(path)
+    assert spec.base["preset"] == "modern" and spec.base["agent.algorithm"] == "td3"
+    assert "CPU-hours" in path.read_text().split("\nname:")[0]  # the header states its budget
+    runs = spec.runs(tmp_path)
+    check_runs(spec, runs)  # every configuration, task and advisor file resolves
+    conditions = {"/".join(r.condition) for r in runs}
+    for claim in spec.claims:
+        for side in filter(None, (claim.a, claim.b)):
+            method, _, variant = side.split("/")
+            assert method in METHODS, side
+            assert side in conditions or variant != "default", side  # only variants to come

@@ -182,3 +182,27 @@ def test_jsrl_random_horizons_and_its_state_in_checkpoints():
     )
     restored.load_state_dict(curriculum.state_dict())
     assert (restored.stage, restored.best, restored.horizon) == (2, -300.0, 0)
+
+
+def test_lea_v_soft_selection_draws_from_softmax_of_the_values():
+    from advice_gym.algorithms.lea import LEAV, LEAVOptions, mask_invalid, soft_choice
+
+    config = AgentConfig(algorithm="td3", hidden_sizes=(16,))
+    agent = LEAV(3, PENDULUM.action_space, config, options=LEAVOptions(temperature=0.5))
+    batch = _batch(np.random.default_rng(4), n=64)
+    next_obs = torch.as_tensor(batch.next_obs)
+    torch.manual_seed(5)
+    got = agent.next_state_value(batch, next_obs)
+    torch.manual_seed(5)  # the same smoothing noise, then the same draw
+    student = agent.target_action(next_obs)
+    candidates = torch.cat([torch.as_tensor(batch.next_advice), student[:, None, :]], dim=1)
+    values = agent.candidate_values(next_obs, candidates, "target", twin_min=True)
+    values = mask_invalid(values, torch.as_tensor(batch.next_advice_valid))
+    chosen = soft_choice(values, beta=2.0)  # 1 / temperature
+    torch.testing.assert_close(got, values[torch.arange(64), chosen])
+    assert (got <= values.max(dim=1).values).all()
+    hard = LEAV(3, PENDULUM.action_space, config)  # the paper's rule: the best candidate
+    hard.critic_target.load_state_dict(agent.critic_target.state_dict())
+    hard.actor_target.load_state_dict(agent.actor_target.state_dict())
+    torch.manual_seed(5)
+    torch.testing.assert_close(hard.next_state_value(batch, next_obs), values.max(dim=1).values)

@@ -33,6 +33,7 @@ __all__ = [
     "write_run_report",
 ]
 
+
 @dataclass
 class Condition:
     """The seeds of one ``(method, library, variant)``: their evaluations and who acted."""

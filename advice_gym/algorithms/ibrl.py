@@ -22,10 +22,9 @@ import torch
 from gymnasium import spaces
 from pydantic import BaseModel, ConfigDict, Field
 
-from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AdviceConfig, AgentConfig
 from advice_gym.algorithms.common.networks import Critic
-from advice_gym.algorithms.lea import LEAV, mask_invalid
+from advice_gym.algorithms.lea import LEAV, soft_choice, soft_index
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
@@ -59,22 +58,6 @@ class IBRLOptions(BaseModel):
             )
 
 
-def soft_choice(
-    values: torch.Tensor, beta: float, generator: torch.Generator | None = None
-) -> torch.Tensor:
-    """Row-wise indices drawn from ``softmax(beta * values)``; ``-inf`` values are never drawn.
-
-    Examples:
-        >>> values = torch.tensor([[0.0, 1.0, -torch.inf]])
-        >>> torch.softmax(10 * values, dim=1).round(decimals=5).tolist()
-        [[5e-05, 0.99995, 0.0]]
-        >>> int(soft_choice(values, 10.0)[0]) in (0, 1)
-        True
-    """
-    probabilities = torch.softmax(beta * values, dim=1)
-    return torch.multinomial(probabilities, 1, generator=generator)[:, 0]
-
-
 class IBRL(LEAV):
     """IBRL's learner: LEA-V's target (or its soft version) on a pessimistic ensemble critic.
 
@@ -102,22 +85,11 @@ class IBRL(LEAV):
             "actor_q": "min",
         }
         super().__init__(obs_size, action_space, config.model_copy(update=ensemble), device)
-        self.options = options
+        self.options: IBRLOptions = options  # type: ignore[assignment]
 
-    def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
-        """The value at ``s'`` of IBRL's choice among the target actor's action and the
-        stored next-state advice: the best one, or one drawn from ``softmax(beta * Q)``."""
-        if self.options.beta is None:
-            return super().next_state_value(batch, next_obs)
-        if batch.next_advice is None or batch.next_advice_valid is None:
-            raise ValueError("IBRL needs the next-state advice stored with each transition")
-        student = self.target_action(next_obs)
-        candidates = torch.cat([self.tensor(batch.next_advice), student[:, None, :]], dim=1)
-        values = self.candidate_values(next_obs, candidates, "target", twin_min=True)
-        valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
-        values = mask_invalid(values, valid)
-        chosen = soft_choice(values, self.options.beta)
-        return values[torch.arange(len(chosen)), chosen]
+    def choice_beta(self) -> float | None:
+        """IBRL's ``beta``: ``None`` for the best candidate."""
+        return self.options.beta
 
     @torch.no_grad()
     def choose(
@@ -140,9 +112,7 @@ class IBRL(LEAV):
         values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
         if self.options.beta is None:
             return int(np.argmax(values))
-        logits = self.options.beta * (values - values.max())
-        probabilities = np.exp(logits) / np.exp(logits).sum()
-        return int(rng.choice(k + 1, p=probabilities))
+        return soft_index(values, self.options.beta, rng)
 
 
 def ibrl_act(

@@ -20,13 +20,61 @@ from typing import Any
 
 import numpy as np
 import torch
+from gymnasium import spaces
+from pydantic import BaseModel, ConfigDict, Field
 
 from advice_gym.algorithms.common.buffer import Batch
-from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig
+from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig, AgentConfig
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
-__all__ = ["LEAV", "LEAP", "best_candidates", "lea_act", "mask_invalid", "select_advice"]
+__all__ = [
+    "LEAP",
+    "LEAV",
+    "LEAVOptions",
+    "best_candidates",
+    "lea_act",
+    "mask_invalid",
+    "select_advice",
+    "soft_choice",
+]
+
+
+class LEAVOptions(BaseModel):
+    """The options of ``lea-v`` (``advice.options``).
+
+    Attributes:
+        temperature: ``None``: eq. 5 and eq. 6 take the best candidate (the paper's rule); a
+            number: they draw a candidate with probabilities ``softmax(Q / temperature)``, at
+            acting and in the Bellman target alike.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    temperature: float | None = Field(None, gt=0.0)
+
+
+def soft_choice(
+    values: torch.Tensor, beta: float, generator: torch.Generator | None = None
+) -> torch.Tensor:
+    """Row-wise indices drawn from ``softmax(beta * values)``; ``-inf`` values are never drawn.
+
+    Examples:
+        >>> values = torch.tensor([[0.0, 1.0, -torch.inf]])
+        >>> torch.softmax(10 * values, dim=1).round(decimals=5).tolist()
+        [[5e-05, 0.99995, 0.0]]
+        >>> int(soft_choice(values, 10.0)[0]) in (0, 1)
+        True
+    """
+    probabilities = torch.softmax(beta * values, dim=1)
+    return torch.multinomial(probabilities, 1, generator=generator)[:, 0]
+
+
+def soft_index(values: np.ndarray, beta: float, rng: np.random.Generator) -> int:
+    """One index drawn from ``softmax(beta * values)`` of a vector (``-inf``: never)."""
+    logits = beta * (values - values.max())
+    weights = np.exp(logits)
+    return int(rng.choice(len(values), p=weights / weights.sum()))
 
 
 def mask_invalid(values: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
@@ -61,8 +109,11 @@ def select_advice(
     valid: np.ndarray,
     student_action: np.ndarray,
     which: str,
+    rng: np.random.Generator | None = None,
+    temperature: float | None = None,
 ) -> int:
-    """Eq. 5 at one state: the index of the best candidate (``K`` = the student's action).
+    """Eq. 5 at one state: the index of the best candidate (``K`` = the student's action), or
+    with ``temperature`` one drawn from ``softmax(Q / temperature)`` with ``rng``.
 
     The values are `best_candidates`' (the same critic call on the same rows), computed with
     fewer tensor operations: acting evaluates one state at a time, where each one counts.
@@ -74,6 +125,8 @@ def select_advice(
     states = np.repeat(np.reshape(obs, (1, -1)).astype(np.float32, copy=False), k + 1, axis=0)
     values = agent.first_critic_values(states, candidates, which)
     values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
+    if temperature is not None and rng is not None:
+        return soft_index(values, 1.0 / temperature, rng)
     return int(np.argmax(values))
 
 
@@ -95,7 +148,11 @@ def lea_act(
     if guided is not None and rng.random() < advice.reuse_prob:
         which = advice.selection_critic
         student = agent.policy_mean(obs, which)
-        best = select_advice(agent, obs, info["advice"], info["advice_valid"], student, which)
+        options = getattr(agent, "options", None)
+        temperature = options.temperature if isinstance(options, LEAVOptions) else None
+        best = select_advice(
+            agent, obs, info["advice"], info["advice_valid"], student, which, rng, temperature
+        )
         if best < guided.num_advisors:
             guided.commit(best)
             return np.zeros_like(student)  # the wrapper executes the advisor's action
@@ -103,17 +160,48 @@ def lea_act(
 
 
 class LEAV(TD3):
-    """LEA-V: the Bellman target maximises over the stored next-state advice (eq. 6)."""
+    """LEA-V: the Bellman target maximises over the stored next-state advice (eq. 6).
+
+    Args:
+        *args: as `TD3`.
+        options: `LEAVOptions` (the paper's rule by default).
+        **kwargs: as `TD3`.
+    """
+
+    def __init__(
+        self,
+        obs_size: int,
+        action_space: spaces.Box,
+        config: AgentConfig,
+        device: str = "cpu",
+        *,
+        options: LEAVOptions | None = None,
+    ) -> None:
+        super().__init__(obs_size, action_space, config, device)
+        self.options = options or LEAVOptions()
+
+    def choice_beta(self) -> float | None:
+        """``None`` for the best candidate, else the inverse temperature of the draw."""
+        t = self.options.temperature
+        return None if t is None else 1.0 / t
 
     def next_state_value(self, batch: Batch, next_obs: torch.Tensor) -> torch.Tensor:
-        """``max over advice(s') | {mu'(s')}`` of ``min_i Q'_i(s', a)``."""
+        """``max over advice(s') | {mu'(s')}`` of ``min_i Q'_i(s', a)`` (or the value of a
+        candidate drawn from ``softmax(beta Q)``, with a temperature)."""
         if batch.next_advice is None or batch.next_advice_valid is None:
-            raise ValueError("LEA-V needs the next-state advice stored with each transition")
+            raise ValueError(
+                f"{type(self).__name__} needs the next-state advice stored with each transition"
+            )
         student = self.target_action(next_obs)
         candidates = torch.cat([self.tensor(batch.next_advice), student[:, None, :]], dim=1)
         values = self.candidate_values(next_obs, candidates, "target", twin_min=True)
         valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
-        return mask_invalid(values, valid).max(dim=1).values
+        values = mask_invalid(values, valid)
+        beta = self.choice_beta()
+        if beta is None:
+            return values.max(dim=1).values
+        chosen = soft_choice(values, beta)
+        return values[torch.arange(len(chosen)), chosen]
 
 
 class LEAP(TD3):

@@ -26,7 +26,7 @@ from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.composed import A2T, RPL, composed_act
 from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act
 from advice_gym.algorithms.jsrl import JSRL, JSRLOptions, jsrl_act
-from advice_gym.algorithms.lea import LEAP, LEAV, lea_act
+from advice_gym.algorithms.lea import LEAP, LEAV, LEAVOptions, lea_act
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
@@ -204,6 +204,10 @@ register_method(
         guided=True,
         min_advisors=1,
         stores=frozenset({"next_advice"}),
+        learner_options=lambda advice, advisors: {
+            "options": LEAVOptions.model_validate(advice.options)
+        },
+        options=LEAVOptions,
     )
 )
 register_method(
