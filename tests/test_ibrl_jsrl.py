@@ -206,3 +206,29 @@ def test_lea_v_soft_selection_draws_from_softmax_of_the_values():
     hard.actor_target.load_state_dict(agent.actor_target.state_dict())
     torch.manual_seed(5)
     torch.testing.assert_close(hard.next_state_value(batch, next_obs), values.max(dim=1).values)
+
+
+@pytest.mark.parametrize("method", ["lea-v", "ibrl"])
+def test_evaluations_score_the_guided_policy_beside_the_student(tmp_path, method):
+    push = CallableAdvisor(lambda obs: np.full((len(obs), 1), 2.0), name="push")
+    config = load_config(
+        overrides={
+            "env_id": "Pendulum-v1",
+            "advice.method": method,
+            "agent.hidden_sizes": [16],
+            "agent.batch_size": 32,
+            "agent.warmup_steps": 100,
+            "total_steps": 400,
+            "eval_every": 200,
+            "eval_episodes": 1,
+            "out_dir": str(tmp_path),
+            "progress": False,
+            "tensorboard": False,
+        }
+    )
+    Trainer(config, [push]).run()
+    rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
+    assert len(rows) == 2
+    for row in rows:
+        assert float(row["eval_return_guided"]) < 0  # Pendulum's returns are negative
+        assert 0.0 <= float(row["eval_guided_advice_share"]) <= 1.0

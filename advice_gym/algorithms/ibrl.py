@@ -98,9 +98,10 @@ class IBRL(LEAV):
         advice: np.ndarray,
         valid: np.ndarray,
         student_action: np.ndarray,
-        rng: np.random.Generator,
+        rng: np.random.Generator | None,
     ) -> int:
-        """IBRL's choice at one state: an index into the advice, or ``K`` for the student."""
+        """IBRL's choice at one state: an index into the advice, or ``K`` for the student
+        (by argmax without ``rng``, as at test time)."""
         k = advice.shape[0]
         candidates = np.concatenate(
             [np.reshape(advice, (k, -1)), np.reshape(student_action, (1, -1))]
@@ -110,7 +111,7 @@ class IBRL(LEAV):
         scored = critic.values(self.tensor(states), self.tensor(candidates), self._members)
         values = scored.min(dim=0).values.cpu().numpy()
         values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
-        if self.options.beta is None:
+        if self.options.beta is None or rng is None:
             return int(np.argmax(values))
         return soft_index(values, self.options.beta, rng)
 

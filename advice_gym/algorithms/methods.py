@@ -26,11 +26,18 @@ from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.composed import A2T, RPL, composed_act
 from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act
 from advice_gym.algorithms.jsrl import JSRL, JSRLOptions, jsrl_act
-from advice_gym.algorithms.lea import LEAP, LEAV, LEAVOptions, lea_act
+from advice_gym.algorithms.lea import LEAP, LEAV, LEAVOptions, lea_act, select_advice
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
-__all__ = ["METHODS", "ActingRule", "Method", "register_method", "student_act"]
+__all__ = [
+    "METHODS",
+    "ActingRule",
+    "GuidedChoice",
+    "Method",
+    "register_method",
+    "student_act",
+]
 
 ActingRule = Callable[
     [
@@ -47,6 +54,26 @@ ActingRule = Callable[
 
 Called after the warm-up, outside commitments and epsilon-random steps; ``info`` is the info
 that came with ``obs`` (with ``info["advice"]`` on a GuidedEnv)."""
+
+
+GuidedChoice = Callable[[TD3, np.ndarray, dict[str, Any], AdviceConfig, np.ndarray], int]
+"""``choice(agent, obs, info, advice_config, student_action) -> index`` (``K``: the student)."""
+
+
+def lea_choice(
+    agent: TD3, obs: np.ndarray, info: dict[str, Any], advice: AdviceConfig, student: np.ndarray
+) -> int:
+    """Eq. 5 at test time: the best of the advice and the student's action, always consulted."""
+    which = advice.selection_critic
+    return select_advice(agent, obs, info["advice"], info["advice_valid"], student, which)
+
+
+def ibrl_choice(
+    agent: TD3, obs: np.ndarray, info: dict[str, Any], advice: AdviceConfig, student: np.ndarray
+) -> int:
+    """IBRL's rule at test time: the higher pessimistic value, by argmax."""
+    assert isinstance(agent, IBRL)
+    return agent.choose(obs, info["advice"], info["advice_valid"], student, None)
 
 
 def student_act(
@@ -99,6 +126,9 @@ class Method:
         prepare: called once with the new learner and the advisors (e.g. to copy weights).
         options: the pydantic model of the method's own options (``advice.options``); its
             learner receives them parsed, as ``options=``. ``None``: it takes none.
+        guided_choice: how the guided policy picks at test time (no noise, no exploration):
+            ``choice(agent, obs, info, advice_config, student_action) -> index``, ``K`` for the
+            student. Evaluations then score the guided policy too, beside the student alone.
     """
 
     name: str
@@ -113,6 +143,7 @@ class Method:
     learner_options: Callable[[AdviceConfig, Sequence[Advisor]], Mapping[str, Any]] = _no_options
     prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
     options: type[BaseModel] | None = None
+    guided_choice: GuidedChoice | None = None
 
     def parse_options(self, advice: AdviceConfig) -> BaseModel | None:
         """``advice.options`` as the method's options model.
@@ -208,6 +239,7 @@ register_method(
             "options": LEAVOptions.model_validate(advice.options)
         },
         options=LEAVOptions,
+        guided_choice=lea_choice,
     )
 )
 register_method(
@@ -223,6 +255,7 @@ register_method(
             "beta_a": advice.beta_a,
             "selection_critic": advice.selection_critic,
         },
+        guided_choice=lea_choice,
     )
 )
 
@@ -276,6 +309,7 @@ register_method(
         stores=frozenset({"next_advice"}),
         learner_options=_parsed_options,
         options=IBRLOptions,
+        guided_choice=ibrl_choice,
     )
 )
 register_method(

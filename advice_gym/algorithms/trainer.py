@@ -128,6 +128,39 @@ def evaluate(
     return returns
 
 
+def evaluate_guided(
+    agent: TD3,
+    env: GuidedEnv[Any, Any],
+    episodes: int,
+    seed: int,
+    choose: Callable[[Any, dict[str, Any], np.ndarray], int],
+) -> tuple[list[float], float]:
+    """Returns of the guided policy: at every step ``choose(obs, info, mu(s))`` picks among the
+    advice and the student's deterministic action, and the pick acts for that step (IBRL's
+    protocol, for a user who keeps the advisors at deployment). Episodes start as `evaluate`'s
+    with the same ``seed``.
+
+    Returns:
+        The returns, and the share of steps an advisor acted.
+    """
+    returns, advised, steps = [], 0, 0
+    for episode in range(episodes):
+        obs, info = env.reset(seed=_seed(seed, episode))
+        total, done = 0.0, False
+        while not done:
+            student = agent.act(obs)
+            k = choose(obs, info, student)
+            if k < env.num_advisors:
+                env.commit(k, steps=1)
+            obs, reward, terminated, truncated, info = env.step(student)
+            advised += int(info["acted_by"]) != AGENT
+            steps += 1
+            total += float(reward)
+            done = terminated or truncated
+        returns.append(total)
+    return returns, advised / max(steps, 1)
+
+
 @dataclass(frozen=True)
 class _Transition:
     """What one env step returned, as the loop needs it."""
@@ -197,6 +230,14 @@ class Trainer:
             )
             self.env = self.guided
         self.eval_env = self.factory()
+        self.eval_guided: GuidedEnv[Any, Any] | None = None  # the guided policy's evaluation
+        if self.method.guided and self.method.guided_choice is not None:
+            self.eval_guided = GuidedEnv(
+                self.eval_env,
+                advisors,
+                commitment=1,
+                random_advisor=config.advice.random_advisor and self.method.random_advisor,
+            )
         self.names = list(self.guided.advisor_names) if self.guided is not None else []
         obs_size = int(np.prod(obs_space.shape))
         torch.manual_seed(config.seed)
@@ -552,6 +593,16 @@ class Trainer:
             "eval_return_std": float(np.std(returns)),
             "steps_per_s": round(rate, 1),
         }
+        if self.eval_guided is not None and self.method.guided_choice is not None:
+            guided, share = evaluate_guided(
+                self.agent,
+                self.eval_guided,
+                cfg.eval_episodes,
+                seed,
+                lambda o, i, a: self.method.guided_choice(self.agent, o, i, cfg.advice, a),  # type: ignore[misc]
+            )
+            row["eval_return_guided"] = float(np.mean(guided))
+            row["eval_guided_advice_share"] = round(share, 4)
         if np.isfinite(check.actual):  # empty cells when no evaluated state counted
             row["eval_value_critic"] = round(check.critic, 4)
             row["eval_value_actual"] = round(check.actual, 4)
