@@ -170,10 +170,10 @@ def test_5_the_same_command_twice_says_complete_and_a_mismatch_names_its_key(tmp
     out = tmp_path / "run"
     command = [*TRAIN, "--steps", "300", "--out", str(out)]
     assert main(command) == 0
-    assert "starting" in capsys.readouterr().err
+    assert "starting" in capsys.readouterr().out
     assert main(command) == 0
     captured = capsys.readouterr()
-    assert "already complete (300 steps)" in captured.err
+    assert "already complete (300 steps)" in captured.out and captured.err == ""
     assert "already complete: nothing to train" in captured.out
     assert main([*command, "--set", "agent.tau=0.01"]) == 2
     err = _error(capsys)
@@ -239,12 +239,13 @@ def test_7_ctrl_c_on_the_command_line_says_what_was_kept(tmp_path):
     out = tmp_path / "run"
     process = subprocess.Popen(
         [sys.executable, "-m", "advice_gym", *TRAIN, "--steps", "100000", "--out", str(out)],
+        stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         cwd=tmp_path,
     )
-    assert process.stderr is not None
-    assert "starting" in process.stderr.readline()  # the run has begun
+    assert process.stdout is not None
+    assert "starting" in process.stdout.readline()  # the run has begun
     time.sleep(1.0)
     process.send_signal(signal.SIGINT)
     err = process.communicate(timeout=120)[1]

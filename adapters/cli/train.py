@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from functools import partial
 from typing import Any
 
@@ -123,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
         config, advisors, env_factory=partial(make_task, config.env_id, **config.env_kwargs)
     )
     result = trainer.run(
-        resume=not args.restart, announce=lambda line: print(line, file=sys.stderr)
+        resume=not args.restart, announce=lambda line: print(line, flush=True)
     )
     if result.already_complete:
         print(
