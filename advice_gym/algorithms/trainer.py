@@ -641,21 +641,13 @@ class Trainer:
     ) -> TrainResult:
         if done is not None:  # the finished run's own record: its files are on disk
             student_file = self.out_dir / "student.safetensors"
-            best = self.out_dir / "student_best.safetensors"
             student = student_file if student_file.exists() else None
-            return TrainResult(
-                out_dir=self.out_dir,
-                metrics_csv=self.out_dir / "metrics.csv",
-                checkpoint=self.checkpoint_path,
-                student=student,
-                best_student=best if best.exists() and student is not None else student,
-                final_return=float(done["final_return"]),
-                best_return=float(done["best_return"]),
-                steps=int(done["steps"]),
-                train_seconds=float(done["train_seconds"]),
-                already_complete=already_complete,
-            )
-        student = self._save_student(self.out_dir / "student.safetensors")
+            final, best_return = float(done["final_return"]), float(done["best_return"])
+            steps, seconds = int(done["steps"]), float(done["train_seconds"])
+        else:
+            student = self._save_student(self.out_dir / "student.safetensors")
+            final, best_return = self.last_return, self.best_return
+            steps, seconds = self.step, round(self.elapsed_s, 1)
         best = self.out_dir / "student_best.safetensors"
         return TrainResult(
             out_dir=self.out_dir,
@@ -663,10 +655,11 @@ class Trainer:
             checkpoint=self.checkpoint_path,
             student=student,
             best_student=best if best.exists() and student is not None else student,
-            final_return=self.last_return,
-            best_return=self.best_return,
-            steps=self.step,
-            train_seconds=round(self.elapsed_s, 1),
+            final_return=final,
+            best_return=best_return,
+            steps=steps,
+            train_seconds=seconds,
+            already_complete=already_complete,
         )
 
 
