@@ -121,9 +121,7 @@ def run(args: argparse.Namespace) -> int:
     trainer = Trainer(
         config, advisors, env_factory=partial(make_task, config.env_id, **config.env_kwargs)
     )
-    result = trainer.run(
-        resume=not args.restart, announce=lambda line: print(line, flush=True)
-    )
+    result = trainer.run(resume=not args.restart, announce=lambda line: print(line, flush=True))
     if result.already_complete:
         print(
             f"already complete: nothing to train (--steps more than {result.steps} continues "
