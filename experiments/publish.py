@@ -16,13 +16,15 @@ from pathlib import Path
 from adapters.experiments.report import write_report
 from adapters.experiments.runner import DONE
 
-KEPT = ("metrics.csv", "config.json", DONE)
+KEPT = ("metrics.csv", "config.json", "config.yaml", DONE)
 
 
 def publish(sweep: Path, into: Path) -> int:
     """Copy the finished runs of ``sweep`` into ``into``; return how many."""
     into.mkdir(parents=True, exist_ok=True)
     shutil.copy2(sweep / "spec.json", into / "spec.json")
+    if (sweep / "spec-history.jsonl").exists():
+        shutil.copy2(sweep / "spec-history.jsonl", into / "spec-history.jsonl")
     finished = 0
     for done in sorted(sweep.glob(f"*/*/*/seed*/{DONE}")):
         run = done.parent.relative_to(sweep)
