@@ -89,8 +89,8 @@ def _metrics(folder: Path) -> list[dict[str, str]]:
     return [{k: v for k, v in r.items() if k != "steps_per_s"} for r in rows]
 
 
-def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
-    spec = _spec(tmp_path, "  missing: [{path: /missing.safetensors}]")
+def test_a_killed_sweep_resumes(tmp_path):
+    spec = _spec(tmp_path)
     root = tmp_path / "sweep"
     command = [sys.executable, "-m", "adapters.cli", "sweep", str(spec), "--out", str(root)]
     first = subprocess.Popen([*command, "--jobs", "1", "--quiet"], start_new_session=True)
@@ -102,9 +102,7 @@ def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
     assert list(root.glob("*/*/*/*/checkpoint.pt"))
     assert list(root.glob("*/*/*/*/running.json"))  # the dead process's lock, taken over below
     second = subprocess.run([*command, "--jobs", "2", "--quiet"], capture_output=True, text=True)
-    assert second.returncode == 1  # the runs of the missing library failed
-    assert "failed lea-v/missing/default/seed0: AdvisorFileError" in second.stderr
-    assert (root / "lea-v/missing/default/seed0/error.log").exists()
+    assert second.returncode == 0, second.stderr
     done = sorted(str(p.parent.relative_to(root)) for p in root.glob("*/*/*/*/done.json"))
     assert done == [
         "lea-v/random-2/default/seed0",
@@ -114,20 +112,41 @@ def test_a_killed_sweep_resumes_and_a_failing_run_is_reported(tmp_path):
     ]
     # every resumed run equals the same run made in one go
     straight = tmp_path / "straight"
-    assert main(["sweep", str(spec), "--out", str(straight), "--jobs", "2", "--quiet"]) == 1
+    assert main(["sweep", str(spec), "--out", str(straight), "--jobs", "2", "--quiet"]) == 0
     for run in done:
         assert _metrics(root / run) == _metrics(straight / run), run
     assert not list(root.glob("*/*/*/*/running.json"))
     # a third invocation finds everything finished
     third = subprocess.run([*command, "--quiet"], capture_output=True, text=True)
-    assert "0 runs finished now, 4 before, 2 failed" in third.stdout
+    assert "0 runs finished now, 4 before, 0 failed" in third.stdout
 
     assert main(["report", str(root), "--reps", "200"]) == 0
     report = (root / "report.md").read_text()
-    assert "| none | no-advice | 2 |" in report and "| lea-v | random-2 | 2 |" in report
-    assert "lea-v/missing/default/seed0" in report  # listed as missing
+    assert "| none | no-advice | 2† |" in report and "| lea-v | random-2 | 2† |" in report
     for image in ("curves.png", "usage.png"):
         assert (root / image).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_run_failing_as_it_starts_is_reported_and_the_others_finish(tmp_path, capsys):
+    """Fine-tuning from the random advisor passes the checks (a library of one advisor) and
+    fails when the learner is built: it is not an MLP."""
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(
+        SPEC.format(extra="  random-1: [{format: random}]")
+        .replace("methods: [none, lea-v]", "methods: [none, finetune]")
+        .replace("  env_id: Pendulum-v1", "  env_id: Pendulum-v1\n  advice.finetune_from: random")
+        .replace("  random-2: [{format: random}, {format: random}]\n", "")
+    )
+    root = tmp_path / "sweep"
+    assert main(["sweep", str(spec), "--out", str(root), "--jobs", "1", "--quiet"]) == 1
+    captured = capsys.readouterr()
+    assert "2 runs finished now, 0 before, 2 failed" in captured.out
+    assert "failed finetune/random-1/default/seed0: ValueError: finetune_from='random'" in (
+        captured.err
+    )
+    assert (root / "finetune/random-1/default/seed0/error.log").exists()
+    assert main(["report", str(root), "--reps", "200"]) == 0
+    assert "finetune/random-1/default/seed0" in (root / "report.md").read_text()  # missing
 
 
 def test_a_run_held_by_a_live_process_is_left_to_it(tmp_path):
