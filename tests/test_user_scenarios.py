@@ -243,6 +243,8 @@ def test_7_ctrl_c_on_the_command_line_says_what_was_kept(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
         cwd=tmp_path,
+        # a shell's background jobs ignore SIGINT, and a child inherits that: undo it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     assert process.stdout is not None
     assert "starting" in process.stdout.readline()  # the run has begun

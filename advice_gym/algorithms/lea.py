@@ -61,9 +61,9 @@ def soft_choice(
 
     Examples:
         >>> values = torch.tensor([[0.0, 1.0, -torch.inf]])
-        >>> torch.softmax(10 * values, dim=1).round(decimals=5).tolist()
-        [[5e-05, 0.99995, 0.0]]
-        >>> int(soft_choice(values, 10.0)[0]) in (0, 1)
+        >>> [round(p, 3) for p in torch.softmax(1.0 * values, dim=1)[0].tolist()]
+        [0.269, 0.731, 0.0]
+        >>> int(soft_choice(values, 1.0)[0]) in (0, 1)
         True
     """
     probabilities = torch.softmax(beta * values, dim=1)
