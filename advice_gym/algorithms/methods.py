@@ -205,6 +205,10 @@ METHODS: dict[str, Method] = {}
 """The registered methods, by name."""
 
 
+def _parsed_options(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
+    return {"options": METHODS[advice.method].parse_options(advice)}
+
+
 def register_method(method: Method) -> Method:
     """Add ``method`` to `METHODS` (a name may be registered once)."""
     if method.name in METHODS:
@@ -235,9 +239,7 @@ register_method(
         guided=True,
         min_advisors=1,
         stores=frozenset({"next_advice"}),
-        learner_options=lambda advice, advisors: {
-            "options": LEAVOptions.model_validate(advice.options)
-        },
+        learner_options=_parsed_options,
         options=LEAVOptions,
         guided_choice=lea_choice,
     )
@@ -291,10 +293,6 @@ register_method(
         learner_options=_with_advisors,
     )
 )
-
-
-def _parsed_options(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
-    return {"options": METHODS[advice.method].parse_options(advice)}
 
 
 register_method(
