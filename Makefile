@@ -7,7 +7,7 @@ TORCH_SPEC ?= torch==2.13.0
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 
-.PHONY: main test lint docs bench clean
+.PHONY: main test test-fast lint docs bench clean
 
 $(VENV)/.installed: pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -31,6 +31,10 @@ test: $(VENV)/.installed
 	$(VENV)/bin/mypy advice_gym adapters experiments benchmarks examples
 	$(PY) -m pytest -q
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir $(VENV)/site
+
+## test-fast: the test suite without the tests marked slow (learning thresholds, Ray)
+test-fast: $(VENV)/.installed
+	$(PY) -m pytest -q -m "not slow"
 
 docs: $(VENV)/.installed
 	$(VENV)/bin/mkdocs build --strict

@@ -24,7 +24,7 @@ nav:
       - adapters.formats: api/formats.md
       - adapters.source_tasks: api/source_tasks.md
       - adapters.agents: api/agents.md
-      - adapters.experiments, adapters.cli: api/experiments.md
+      - adapters.sweeps, adapters.cli: api/sweeps.md
 plugins:
   - search
   - mkdocstrings:

@@ -29,11 +29,12 @@ import numpy as np
 import torch
 from guided_env_overhead import time_steps
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 from advice_gym import GuidedEnv
 from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config
 from advice_gym.algorithms.common.buffer import ReplayBuffer
 from advice_gym.algorithms.lea import select_advice
+from advice_gym.algorithms.methods import method_named
 from advice_gym.zoo import load_zoo
 
 torch.set_num_threads(1)
@@ -130,7 +131,7 @@ def whole_runs(steps: int) -> dict[str, Callable[[], float]]:
                         "agent.acting": acting,
                     }
                 )
-                advisors = load_zoo("td3-Hopper*") if method != "none" else []
+                advisors = load_zoo("td3-Hopper*") if method_named(method).uses_advisors else []
                 start = time.perf_counter()
                 Trainer(config, advisors).run()
                 return time.perf_counter() - start

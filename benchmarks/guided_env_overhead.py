@@ -32,7 +32,7 @@ from typing import cast
 import gymnasium as gym
 import numpy as np
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 from advice_gym import GuidedEnv, MLPAdvisor
 
 HIDDEN = (256, 256)

@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 
 if TYPE_CHECKING:
     from stable_baselines3 import TD3
@@ -333,9 +333,7 @@ def _read(folder: Path, column: str = "eval_return") -> tuple[np.ndarray, np.nda
 
 def report(into: Path, last: int) -> Path:
     """Write ``report.md`` and ``curves.png`` into ``into`` from the runs published there."""
-    from rliable import metrics as rmetrics
-
-    from adapters.experiments.statistics import interval_estimates
+    from adapters.sweeps.statistics import iqm_intervals, probability_of_improvement
 
     found: dict[tuple[str, str, str], list[tuple[np.ndarray, np.ndarray]]] = {}
     episodes: dict[tuple[str, str, str], list[tuple[float, float]]] = {}
@@ -356,17 +354,10 @@ def report(into: Path, last: int) -> Path:
     if not found:
         raise SystemExit(f"{into}: no finished run")
 
-    def iqm(x: np.ndarray) -> np.ndarray:
-        return np.array([rmetrics.aggregate_iqm(x)])
-
     def iqm_with_interval(per_library: dict[str, np.ndarray]) -> dict[str, str]:
-        estimates, intervals = interval_estimates(
-            {lib: x[:, None] for lib, x in per_library.items()}, iqm
-        )
         return {
-            lib: f"{float(estimates[lib][0]):.0f} "
-            f"[{intervals[lib][0, 0]:.0f}, {intervals[lib][1, 0]:.0f}]"
-            for lib in per_library
+            lib: f"{estimate:.0f} [{low:.0f}, {high:.0f}]"
+            for lib, (estimate, low, high) in iqm_intervals(per_library).items()
         }
 
     tasks = sorted({(e, a) for e, a, _ in found})
@@ -424,11 +415,8 @@ def report(into: Path, last: int) -> Path:
         final_iqm = iqm_with_interval(finals)
         better = "-"  # a comparison needs at least two seeds of each library
         if len(finals) == 2 and min(map(len, finals.values())) >= 2:
-            p, ci = interval_estimates(
-                {"p": (finals["ours"][:, None], finals["sb3"][:, None])},
-                rmetrics.probability_of_improvement,
-            )
-            better = f"{float(p['p']):.2f} [{ci['p'][0, 0]:.2f}, {ci['p'][1, 0]:.2f}]"
+            p, low, high = probability_of_improvement(finals["ours"], finals["sb3"])
+            better = f"{p:.2f} [{low:.2f}, {high:.2f}]"
         at_step = [
             iqm_with_interval(
                 {lib: np.array([ret[st == q][0] for st, ret in r]) for lib, r in runs.items()}

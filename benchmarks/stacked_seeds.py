@@ -33,7 +33,7 @@ from concurrent.futures import ProcessPoolExecutor
 import torch
 from train_throughput import ddpg_update_macs, hopper_config, matmul_rate, sb3_ddpg
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 from advice_gym.algorithms import Trainer
 from advice_gym.algorithms.stacked_trainer import StackedTrainer
 

@@ -27,8 +27,9 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 from advice_gym.algorithms import TrainConfig, Trainer, load_config
+from advice_gym.algorithms.methods import method_named
 from advice_gym.zoo import load_zoo
 
 HIDDEN = [256, 256]
@@ -60,7 +61,8 @@ def hopper_config(method: str, total: int, warmup: int, out_dir: str, seed: int 
 def ours(method: str, steps: int, warmup: int) -> float:
     """Seconds for ``steps`` steps with updates (after an untimed warm-up)."""
     config = hopper_config(method, warmup + steps, warmup, tempfile.mkdtemp())
-    trainer = Trainer(config, load_zoo("td3-Hopper*") if method != "none" else [])
+    advisors = load_zoo("td3-Hopper*") if method_named(method).uses_advisors else []
+    trainer = Trainer(config, advisors)
     trainer.run(resume=False, stop_after_steps=warmup)
     start = time.perf_counter()
     trainer.run(resume=False)

@@ -34,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 from advice_gym.algorithms import TD3, AgentConfig
 from advice_gym.algorithms.common.buffer import Batch, ReplayBuffer
 from advice_gym.files import user_cache_dir

@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 from guided_env_overhead import mlp_advisor
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 from advice_gym import GuidedEnv, GuidedVectorEnv
 
 

@@ -29,6 +29,7 @@ LIBRARY = "td3-Hopper*"
 def train_one(label: str, seed: int, steps: int, out: Path, progress: bool) -> Path:
     """Train one (method, seed) run in this process; return its folder."""
     from advice_gym.algorithms import Trainer, load_config
+    from advice_gym.algorithms.methods import method_named
     from advice_gym.zoo import load_zoo
 
     method = METHODS[label]
@@ -46,7 +47,7 @@ def train_one(label: str, seed: int, steps: int, out: Path, progress: bool) -> P
             "tensorboard": True,
         }
     )
-    advisors = load_zoo(LIBRARY) if method != "none" else []
+    advisors = load_zoo(LIBRARY) if method_named(method).uses_advisors else []
     Trainer(config, advisors).run()
     return Path(config.out_dir)
 
@@ -105,7 +106,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("runs/main"))
     args = parser.parse_args()
 
-    from advice_gym.algorithms.common.plotting import plot_curves
+    from adapters.sweeps.curves import plot_curves
     from advice_gym.zoo import zoo_files
 
     library = zoo_files(LIBRARY)

@@ -6,7 +6,7 @@ spec pre-registered.
 The paper's claims are written here, on the sweeps of Figs. 3-6 at the scale of 2 cores
 (``fig3-beta``, ``fig4-random-advisors``, ``fig5-advisor-quality``, ``fig6-source-tasks``): those
 sweeps ran before specs stated claims. Every other sweep is judged on the claims its recorded
-spec states. Either way the verdicts come from `adapters.experiments.verdicts`: a run's score
+spec states. Either way the verdicts come from `adapters.sweeps.verdicts`: a run's score
 is the mean of its last ``last_evaluations`` evaluations; a comparison is an interquartile mean
 over seeds (or a median time to the threshold) with a 95% stratified-bootstrap interval; a
 verdict needs 5 seeds a side, a claim against a fixed level needs some run near that level, and
@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from adapters.experiments.record import recorded_spec
-from adapters.experiments.spec import Claim
-from adapters.experiments.verdicts import Scores, Verdict, judge_claims
+from adapters.sweeps.record import recorded_spec
+from adapters.sweeps.spec import Claim
+from adapters.sweeps.verdicts import Scores, Verdict, judge_claims
 from advice_gym.zoo import read_manifest
 
 REPS = 2000

@@ -13,8 +13,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from adapters.experiments.report import write_report
-from adapters.experiments.runner import DONE
+from adapters.sweeps.report import write_report
+from adapters.sweeps.runner import DONE
 
 KEPT = ("metrics.csv", "config.json", "config.yaml", DONE)
 

@@ -84,6 +84,7 @@ def test_rpl_learns_a_residual_and_logs_its_norm(tmp_path):
     assert result.student is None and result.checkpoint.exists()
 
 
+@pytest.mark.slow
 def test_a2t_attends_to_the_good_advisor_and_away_from_the_bad_one(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -134,7 +135,8 @@ def test_interrupted_and_resumed_runs_match(tmp_path, method, advisors):
 @pytest.mark.parametrize("preset", ["modern", "authors"])
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_both_presets_run_every_method(tmp_path, preset, method):
-    advisors = [] if method == "none" else [PD] if METHODS[method].max_advisors == 1 else [PD, ANTI]
+    entry = METHODS[method]
+    advisors = [] if not entry.uses_advisors else [PD] if entry.max_advisors == 1 else [PD, ANTI]
     extra = {"preset": preset, "agent.train_freq": 100, "agent.gradient_steps": 20}
     if method == "finetune":
         pytest.importorskip("torch")
@@ -142,7 +144,7 @@ def test_both_presets_run_every_method(tmp_path, preset, method):
 
         teacher = TD3(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(64, 64)))
         advisors = [teacher.actor.to_advisor("teacher")]
-        extra["advice.finetune_from"] = "teacher"
+        extra["advice.options.advisor"] = "teacher"
     config = _config(tmp_path, method, 600, **extra)
     trainer = Trainer(config, advisors)
     with warnings.catch_warnings():

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("rliable")
@@ -158,8 +158,8 @@ def test_both_libraries_train_ddpg_as_td3_without_its_three_changes(tmp_path):
 def test_the_parity_sweep_spec_trains_what_the_benchmark_trains(tmp_path):
     """``experiments/learning-parity.yaml`` is our side of the benchmark: the same runs with the
     same task, seed, length and learner settings."""
-    from adapters.experiments.runner import run_one
-    from adapters.experiments.spec import load_spec
+    from adapters.sweeps.runner import run_one
+    from adapters.sweeps.spec import load_spec
     from advice_gym.algorithms import load_config
 
     benchmark = runpy.run_path(str(SCRIPT), run_name="learning_parity_script")

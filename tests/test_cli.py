@@ -96,13 +96,29 @@ def test_train_on_a_source_task_from_a_fresh_process(tmp_path):
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
-def test_every_listed_task_resolves_on_the_command_line():
+def test_every_task_that_advice_gym_tasks_lists_trains_from_the_command_line(tmp_path, capsys):
+    """``advice-gym tasks`` lists every registered source task; each id it prints makes a task
+    with the target's spaces, and one of them trains through ``advice-gym train --env-id``."""
+    import gymnasium as gym
+
     from adapters.source_tasks import SOURCE_TASKS, make_task
 
-    for task in SOURCE_TASKS:
-        env = make_task(task.id)
-        assert env.action_space.shape, task.id
+    assert main(["tasks"]) == 0
+    out = capsys.readouterr().out
+    rows = [row.split() for row in out.splitlines()[1:] if row.startswith("advice_gym/")]
+    listed = {row[0]: row[1] for row in rows}
+    assert f"{len(SOURCE_TASKS)} source tasks" in out
+    assert list(listed) == [task.id for task in SOURCE_TASKS]
+    for task_id, target in listed.items():
+        env, reference = make_task(task_id), make_task(target)
+        assert env.action_space.shape == reference.action_space.shape, task_id
+        assert isinstance(env.observation_space, gym.spaces.Box), task_id
         env.close()
+        reference.close()
+    first = next(iter(listed))
+    args = ["train", "--env-id", first, "--method", "none", "--steps", "50", "--quiet"]
+    assert main([*args, "--out", str(tmp_path / "run")]) == 0
+    assert "final evaluation return" in capsys.readouterr().out
 
 
 def test_a_clean_halfcheetah_source_task_run_prints_no_warning(tmp_path):
@@ -179,13 +195,18 @@ def _broken_native(tmp_path) -> str:
         (["--set", "oops"], "--set expects KEY=VALUE"),
         (["--set", "agent.bogus=1"], "agent.bogus: unknown key"),
         (["--method", "lea-v", "--set", "advice.random_advisor=false"], "needs at least 1"),
-        (["--method", "finetune"], "finetune_from"),
+        (["--method", "finetune"], "advice.options.advisor: Field required"),
+        (["--config", "LEA"], "advice.method: unknown method 'lea'; choose from none,"),
+        (["--method", "lea-p", "--set", "advice.options.beta=1"], "advice.options.beta: unknown"),
         (["--zoo", "Nothing"], "no shipped advisor matches 'Nothing'"),
     ],
 )
 def test_user_errors_are_one_line_and_status_2(tmp_path, capsys, args, message):
     args = [_broken_native(tmp_path) if a == "BROKEN" else a for a in args]
-    if "--method" not in args:
+    if "LEA" in args:
+        (tmp_path / "lea.yaml").write_text("advice: {method: lea}\n")
+        args = [str(tmp_path / "lea.yaml") if a == "LEA" else a for a in args]
+    elif "--method" not in args:
         args = [*args, "--method", "none"] if "--advisor" not in args else args
     code = main(["train", *args, "--steps", "10", "--out", str(tmp_path / "run"), "--quiet"])
     err = capsys.readouterr().err

@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("torch")
 
-from adapters.experiments.runner import run_one
-from adapters.experiments.spec import load_spec
+from adapters.sweeps.runner import run_one
+from adapters.sweeps.spec import load_spec
 
 EXPERIMENTS = Path(__file__).resolve().parent.parent / "experiments"
 PAPER = sorted((EXPERIMENTS / "paper").glob("*.yaml"))
@@ -173,7 +173,7 @@ MODERN = sorted((EXPERIMENTS / "modern").glob("*.yaml"))
 
 @pytest.mark.parametrize("path", MODERN, ids=lambda p: p.stem)
 def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path, tmp_path):
-    from adapters.experiments.checks import check_runs
+    from adapters.sweeps.checks import check_runs
     from advice_gym.algorithms import METHODS
 
     spec = load_spec(path)

@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from conftest import HOPPER_ACT, HOPPER_OBS, make_mlp
 
+from adapters.cli.advisor_argument import parse_advisor_argument
 from adapters.formats import (
     FORMATS,
     AdvisorFormat,
     AdvisorSpecError,
     load_advisor,
     load_library,
-    parse_advisor_argument,
     register_format,
 )
 from advice_gym import CallableAdvisor, MLPAdvisor, RandomAdvisor, save_actor

@@ -39,16 +39,22 @@ def test_spaces_unchanged_and_advice_in_reset_and_step_info(hopper):
 
 
 def test_added_info_keys_are_fixed_shape_and_public(hopper):
+    """What the wrapper adds to the env's own info (found by stepping both alike) is the
+    documented set, public, and of one shape at every step."""
     env = GuidedEnv(hopper, [constant("a", 0.1)])
     _, reset_info = env.reset(seed=1)
+    hopper.reset(seed=1)
     shapes = {}
     for _ in range(3):
-        _, _, _, _, info = env.step(env.action_space.sample())
-        for key in ADDED_KEYS:
-            value = np.asarray(info[key])
-            assert not key.startswith("_")
-            shapes.setdefault(key, value.shape)
-            assert value.shape == shapes[key]
+        action = env.action_space.sample()
+        _, _, _, _, info = env.step(action)
+        _, _, _, _, plain = hopper.step(action)
+        added = set(info) - set(plain)
+        assert added == ADDED_KEYS
+        assert not [key for key in added if key.startswith("_")]
+        for key in added:
+            shapes.setdefault(key, np.asarray(info[key]).shape)
+            assert np.asarray(info[key]).shape == shapes[key]
     assert np.asarray(reset_info["advice"]).shape == shapes["advice"]
 
 
@@ -414,7 +420,12 @@ def test_reset_info_carries_every_step_key_with_values_no_advisor_has(hopper):
     _, _, _, _, step_info = env.step(env.action_space.sample())
     added = set(step_info) & ADDED_KEYS
     assert added <= set(reset_info)
-    assert reset_info["acted_by"] == NO_ACTION and NO_ACTION not in (AGENT, 0, 1)
+    assert reset_info["acted_by"] == NO_ACTION
+    assert step_info["acted_by"] == AGENT  # no commitment: the agent acted
+    env.commit(0)
+    _, _, _, _, followed = env.step(env.action_space.sample())
+    assert followed["acted_by"] == 0
+    assert NO_ACTION not in (step_info["acted_by"], followed["acted_by"])  # never what acts
     assert np.isnan(reset_info["executed_action"]).all()
     assert reset_info["executed_action"].shape == step_info["executed_action"].shape
 

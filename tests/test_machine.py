@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import platform
 
-from adapters.experiments.machine import describe_machine
+from adapters.sweeps.machine import describe_machine
 
 TWO_PROCESSORS = """processor\t: 0
 vendor_id\t: GenuineIntel
@@ -21,14 +21,17 @@ model name\t: Intel(R) Xeon(R) CPU @ 2.00GHz
 """
 
 
-def test_the_line_names_the_first_processor_with_its_model_number(tmp_path):
+def test_the_line_names_the_first_processor_with_its_model_number(tmp_path, monkeypatch):
     cpuinfo = tmp_path / "cpuinfo"
     cpuinfo.write_text(TWO_PROCESSORS)
-    assert describe_machine(cpuinfo) == (
-        f"Intel(R) Xeon(R) CPU @ 2.00GHz, model 85, {os.cpu_count()} cores"
-    )
+    monkeypatch.setattr(os, "cpu_count", lambda: 6)
+    assert describe_machine(cpuinfo) == "Intel(R) Xeon(R) CPU @ 2.00GHz, model 85, 6 cores"
 
 
-def test_without_a_processor_table_the_platform_names_the_processor(tmp_path):
-    expected = platform.processor() or platform.machine()
-    assert describe_machine(tmp_path / "absent") == f"{expected}, {os.cpu_count()} cores"
+def test_without_a_processor_table_the_platform_names_the_processor(tmp_path, monkeypatch):
+    monkeypatch.setattr(os, "cpu_count", lambda: 3)
+    monkeypatch.setattr(platform, "processor", lambda: "")
+    monkeypatch.setattr(platform, "machine", lambda: "riscv64")
+    assert describe_machine(tmp_path / "absent") == "riscv64, 3 cores"
+    monkeypatch.setattr(platform, "processor", lambda: "Apple M2")
+    assert describe_machine(tmp_path / "absent") == "Apple M2, 3 cores"

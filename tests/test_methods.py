@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import inspect
 
 import gymnasium as gym
 import numpy as np
@@ -14,7 +13,6 @@ torch = pytest.importorskip("torch")
 from adapters.cli import build_parser  # noqa: E402
 from advice_gym import CallableAdvisor  # noqa: E402
 from advice_gym.algorithms import (  # noqa: E402
-    LEAP,
     METHODS,
     TD3,
     AdviceConfig,
@@ -25,7 +23,7 @@ from advice_gym.algorithms import (  # noqa: E402
     load_config,
     register_method,
 )
-from advice_gym.algorithms.methods import student_act  # noqa: E402
+from advice_gym.algorithms.methods import resolve, student_act  # noqa: E402
 
 PENDULUM = gym.make("Pendulum-v1")
 
@@ -39,7 +37,7 @@ def test_the_cli_and_the_configuration_take_their_choices_from_the_table():
     method = next(a for a in _subcommand(build_parser(), "train")._actions if a.dest == "method")
     assert list(method.choices) == list(METHODS)
     with pytest.raises(ConfigError, match=r"advice.method.*unknown method 'lea-q'"):
-        load_config(overrides={"advice.method": "lea-q"})
+        resolve(load_config(overrides={"advice.method": "lea-q"}).advice)
 
 
 def test_a_new_method_is_one_entry(tmp_path):
@@ -50,7 +48,11 @@ def test_a_new_method_is_one_entry(tmp_path):
             guided.commit(0)
         return agent.act(obs, rng)
 
-    register_method(Method("toy", "a toy", TD3, act=half_advice, guided=True, min_advisors=1))
+    register_method(
+        Method(
+            "toy", "a toy", TD3, act=half_advice, uses_advisors=True, guided=True, min_advisors=1
+        )
+    )
     try:
         config = load_config(
             overrides={
@@ -85,6 +87,7 @@ def test_a_method_that_takes_one_advisor_names_itself():
         "one advisor",
         TD3,
         act=student_act,
+        uses_advisors=True,
         guided=True,
         random_advisor=False,
         min_advisors=1,
@@ -116,9 +119,19 @@ def test_ddpg_is_td3_configured_by_a_preset():
     assert not hasattr(TD3(3, PENDULUM.action_space, ddpg), "td3")
 
 
-def test_one_default_for_the_selection_critic():
-    default = inspect.signature(LEAP.__init__).parameters["selection_critic"].default
-    assert default == AdviceConfig().selection_critic == "target"
-    config = load_config(overrides={"advice.method": "lea-p"})
-    options = METHODS["lea-p"].learner_options(config.advice, [])
-    assert options["selection_critic"] == config.advice.selection_critic
+def test_the_selection_critic_is_an_option_of_the_lea_methods_and_reaches_the_learner():
+    for method in ("lea-v", "lea-p"):
+        config = load_config(
+            overrides={"advice.method": method, "advice.options.selection_critic": "online"}
+        )
+        options = METHODS[method].learner_options(config.advice, [])["options"]
+        learner = METHODS[method].learner(
+            3, PENDULUM.action_space, AgentConfig(), **{"options": options}
+        )
+        assert learner.options.selection_critic == "online"
+    default = load_config(overrides={"advice.method": "lea-p"}).advice
+    assert METHODS["lea-p"].learner_options(default, [])["options"].selection_critic == "target"
+    with pytest.raises(ConfigError, match=r"advice\.options\.selection_critic"):
+        resolve(AdviceConfig(method="lea-p", options={"selection_critic": "best"}))
+    with pytest.raises(ConfigError, match=r"method 'ibrl': advice\.options\.selection_critic"):
+        resolve(AdviceConfig(method="ibrl", options={"selection_critic": "online"}))

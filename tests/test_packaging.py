@@ -74,3 +74,12 @@ def test_the_wheel_declares_the_command_and_a_core_without_torch(wheel: zipfile.
     ]
     torch = [r for r in required if r.name == "torch"]
     assert torch and all(r.marker is not None for r in torch)  # only in extras
+
+
+def test_the_wheel_ships_the_license_and_declares_it(wheel: zipfile.ZipFile) -> None:
+    shipped = [n for n in wheel.namelist() if n.startswith(DIST_INFO) and n.endswith("LICENSE")]
+    assert shipped, wheel.namelist()
+    assert wheel.read(shipped[0]) == (ROOT / "LICENSE").read_bytes()
+    metadata = wheel.read(f"{DIST_INFO}/METADATA").decode().splitlines()
+    assert "License-Expression: MIT" in metadata
+    assert "License-File: LICENSE" in metadata

@@ -9,7 +9,8 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from advice_gym.algorithms.common.plotting import mean_curve, plot_curves, smooth
+from adapters.sweeps.curves import mean_curve, plot_curves
+from adapters.sweeps.statistics import ema
 
 
 def _csv(path, returns):
@@ -21,11 +22,11 @@ def _csv(path, returns):
     return path
 
 
-def test_smooth_is_an_ema_over_span_evaluations():
+def test_the_curves_are_smoothed_by_an_ema_over_span_evaluations():
     values = np.array([0.0, 10.0, 10.0])
     alpha = 2 / 11
     np.testing.assert_allclose(
-        smooth(values, span=10), [0, 10 * alpha, 10 * alpha + (1 - alpha) * 10 * alpha]
+        ema(values, span=10), [0, 10 * alpha, 10 * alpha + (1 - alpha) * 10 * alpha]
     )
 
 

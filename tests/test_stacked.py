@@ -120,6 +120,7 @@ def test_stacked_seeds_act_as_their_single_runs_until_rounding_parts_them(tmp_pa
         assert (tmp_path / f"stacked{seed}" / "student.safetensors").exists()
 
 
+@pytest.mark.slow
 def test_stacked_seeds_learn_pendulum(tmp_path):
     results = StackedTrainer([_pendulum(tmp_path, s, "stacked", 5000) for s in (0, 1)]).run()
     for result in results:
@@ -166,7 +167,7 @@ def test_what_cannot_be_stacked_is_refused(tmp_path, change, message):
 
 
 def test_stackable_names_the_methods_that_can():
-    finetune = {"advice.method": "finetune", "advice.finetune_from": "expert"}
+    finetune = {"advice.method": "finetune", "advice.options.advisor": "expert"}
     assert stackable(load_config(overrides=finetune)) is None
     assert "'none' and 'finetune'" in (
         stackable(load_config(overrides={"advice.method": "rpl"})) or ""

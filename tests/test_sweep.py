@@ -6,11 +6,9 @@ import csv
 import json
 import os
 import re
-import signal
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -18,8 +16,8 @@ import pytest
 pytest.importorskip("torch")
 
 from adapters.cli import main
-from adapters.experiments.runner import run_one
-from adapters.experiments.spec import load_spec
+from adapters.sweeps.runner import run_one
+from adapters.sweeps.spec import load_spec
 
 SPEC = """
 name: tiny
@@ -81,7 +79,7 @@ def test_bad_specs_are_one_line_user_errors(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: x\nmethods: [lea-q]\nseeds: [0]\n")
     assert main(["sweep", str(bad)]) == 2
-    assert "unknown method(s) ['lea-q']" in capsys.readouterr().err
+    assert "bad.yaml: methods: unknown method 'lea-q'; choose from none," in capsys.readouterr().err
 
 
 def _metrics(folder: Path) -> list[dict[str, str]]:
@@ -89,20 +87,29 @@ def _metrics(folder: Path) -> list[dict[str, str]]:
     return [{k: v for k, v in r.items() if k != "steps_per_s"} for r in rows]
 
 
-def test_a_killed_sweep_resumes(tmp_path):
+def test_a_sweep_stopped_mid_run_resumes(tmp_path):
+    """One run left as a crash leaves it (stopped at step 300 of 600: the checkpoint of step
+    200, and the lock of a process that is gone) is taken over and resumed by the next sweep,
+    and ends exactly as the same run made in one go."""
+    from adapters.runs import library_for_config
+    from advice_gym.algorithms import Trainer, load_config
+
     spec = _spec(tmp_path)
     root = tmp_path / "sweep"
+    loaded = load_spec(spec)
+    (run,) = [r for r in loaded.runs(root) if r.id == "lea-v/random-2/default/seed0"]
+    config = load_config(overrides=run.config_overrides(loaded.base))
+    Trainer(config, library_for_config(config)).run(stop_after_steps=300)
+    assert (run.folder / "checkpoint.pt").exists() and not (run.folder / "done.json").exists()
+    gone = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    lock = {"host": socket.gethostname(), "pid": int(gone.stdout)}
+    (run.folder / "running.json").write_text(json.dumps(lock))
     command = [sys.executable, "-m", "adapters.cli", "sweep", str(spec), "--out", str(root)]
-    first = subprocess.Popen([*command, "--jobs", "1", "--quiet"], start_new_session=True)
-    deadline = time.time() + 300
-    while not list(root.glob("*/*/*/*/checkpoint.pt")) and time.time() < deadline:
-        time.sleep(0.2)
-    os.killpg(first.pid, signal.SIGKILL)  # the sweep and its worker, mid-run
-    first.wait()
-    assert list(root.glob("*/*/*/*/checkpoint.pt"))
-    assert list(root.glob("*/*/*/*/running.json"))  # the dead process's lock, taken over below
     second = subprocess.run([*command, "--jobs", "2", "--quiet"], capture_output=True, text=True)
     assert second.returncode == 0, second.stderr
+    assert "4 runs finished now, 0 before, 0 failed" in second.stdout
     done = sorted(str(p.parent.relative_to(root)) for p in root.glob("*/*/*/*/done.json"))
     assert done == [
         "lea-v/random-2/default/seed0",
@@ -134,16 +141,15 @@ def test_a_run_failing_as_it_starts_is_reported_and_the_others_finish(tmp_path, 
     spec.write_text(
         SPEC.format(extra="  random-1: [{format: random}]")
         .replace("methods: [none, lea-v]", "methods: [none, finetune]")
-        .replace("  env_id: Pendulum-v1", "  env_id: Pendulum-v1\n  advice.finetune_from: random")
+        .replace("  env_id: Pendulum-v1", "  env_id: Pendulum-v1\n  advice.options.advisor: random")
         .replace("  random-2: [{format: random}, {format: random}]\n", "")
     )
     root = tmp_path / "sweep"
     assert main(["sweep", str(spec), "--out", str(root), "--jobs", "1", "--quiet"]) == 1
     captured = capsys.readouterr()
     assert "2 runs finished now, 0 before, 2 failed" in captured.out
-    assert "failed finetune/random-1/default/seed0: ValueError: finetune_from='random'" in (
-        captured.err
-    )
+    failed = "failed finetune/random-1/default/seed0: ValueError: advice.options.advisor='random'"
+    assert failed in captured.err
     assert (root / "finetune/random-1/default/seed0/error.log").exists()
     assert main(["report", str(root), "--reps", "200"]) == 0
     assert "finetune/random-1/default/seed0" in (root / "report.md").read_text()  # missing
@@ -174,9 +180,10 @@ def test_two_sweeps_on_one_folder_share_its_runs(tmp_path):
     assert not list(root.glob("*/*/*/*/running.json"))
 
 
+@pytest.mark.slow
 def test_the_ray_backend_gives_the_local_backends_metrics(tmp_path):
     ray = pytest.importorskip("ray")
-    from adapters.experiments.runner import run_sweep
+    from adapters.sweeps.runner import run_sweep
 
     spec = load_spec(_spec(tmp_path))
     local = run_sweep(spec, tmp_path / "local", jobs=2, progress=False)
@@ -211,7 +218,7 @@ def test_a_baseline_run_in_one_variant_serves_every_variant(tmp_path):
 
 
 def test_stacked_seeds_in_a_sweep_train_the_seeds_of_a_condition_together(tmp_path):
-    from adapters.experiments.runner import stacks
+    from adapters.sweeps.runner import stacks
     from advice_gym.algorithms import load_config
     from advice_gym.algorithms.stacked_trainer import StackedTrainer
 
@@ -250,7 +257,7 @@ def test_bootstrap_intervals_are_remade_exactly_and_leave_numpys_stream_alone():
     pytest.importorskip("rliable")
     from rliable import metrics as rmetrics
 
-    from adapters.experiments.statistics import interval_estimates
+    from adapters.sweeps.statistics import interval_estimates
 
     finals = {"run": np.array([963.0, 397.0, 325.0, 477.0, 1366.0])[:, None]}
 

@@ -25,6 +25,8 @@ from advice_gym.algorithms import (  # noqa: E402
 )
 from advice_gym.algorithms.common.buffer import ReplayBuffer  # noqa: E402
 from advice_gym.algorithms.common.config import AgentConfig  # noqa: E402
+from advice_gym.algorithms.lea import LEAPOptions  # noqa: E402
+from advice_gym.algorithms.methods import resolve  # noqa: E402
 from advice_gym.algorithms.trainer import evaluate  # noqa: E402
 
 RANDOM_PENDULUM = -1200.0  # a uniform random policy's return on Pendulum-v1 is about this
@@ -51,6 +53,7 @@ def _pendulum_config(tmp_path, method: str, steps: int = 5000, **extra):
     ],
     ids=["ddpg", "td3", "lea-v", "lea-p", "lea-v-numpy-acting"],
 )
+@pytest.mark.slow
 def test_each_algorithm_learns_pendulum(tmp_path, method, steps, extra):
     advisors = [CallableAdvisor(_swing_free_pd, name="pd")] if method != "none" else []
     with warnings.catch_warnings():
@@ -108,7 +111,7 @@ def test_finetuning_starts_from_the_advisor(tmp_path):
     source = TD3(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(64, 64)))
     advisor = source.actor.to_advisor("teacher")
     config = _pendulum_config(
-        tmp_path, "finetune", steps=600, **{"advice.finetune_from": "teacher"}
+        tmp_path, "finetune", steps=600, **{"advice.options.advisor": "teacher"}
     )
     trainer = Trainer(config, [advisor])
     obs = np.random.default_rng(0).normal(size=(4, 3)).astype(np.float32)
@@ -161,7 +164,7 @@ def test_lea_v_target_uses_the_stored_next_state_advice():
 def test_lea_p_imitation_loss_is_a_per_sample_squared_norm():
     space = gym.make("Hopper-v5").action_space
     torch.manual_seed(0)
-    agent = LEAP(11, space, AgentConfig(hidden_sizes=(32, 32)), beta_a=1.0)
+    agent = LEAP(11, space, AgentConfig(hidden_sizes=(32, 32)), options=LEAPOptions(beta_a=1.0))
     rng = np.random.default_rng(1)
     buffer = ReplayBuffer(64, 11, 3, num_advisors=2, store_advice=True)
     for _ in range(64):
@@ -272,14 +275,16 @@ def test_a_nan_loss_stops_the_run_and_keeps_the_last_checkpoint(tmp_path, monkey
         ({"advice.commitment": 0}, "advice.commitment"),
         ({"agent.learning_rate": 0.1}, "agent.learning_rate: unknown key"),
         ({"total_steps": "many"}, "total_steps"),
-        ({"advice.method": "lea-q"}, "advice.method"),
+        ({"advice.method": "lea-q"}, "advice.method: unknown method 'lea-q'"),
         ({"advice.reuse_prob": 1.5}, "advice.reuse_prob"),
-        ({"advice.method": "finetune"}, "finetune_from"),
+        ({"advice.method": "finetune"}, "advice.options.advisor: Field required"),
+        ({"advice.method": "none", "advice.options.beta_a": 1}, "'none' takes no advice.options"),
     ],
 )
 def test_bad_configs_are_rejected_with_the_key_named(overrides, message):
+    """The configuration checks its data; the method table checks the method and options."""
     with pytest.raises(ConfigError, match=message):
-        load_config(overrides=overrides)
+        resolve(load_config(overrides=overrides).advice)
 
 
 def test_yaml_configs(tmp_path):

@@ -23,8 +23,8 @@ import yaml
 pytest.importorskip("torch")
 
 from adapters.cli import main
-from adapters.experiments.runner import run_one
-from adapters.experiments.spec import load_spec
+from adapters.sweeps.runner import run_one
+from adapters.sweeps.spec import load_spec
 from advice_gym import CallableAdvisor, GuidedEnv
 from advice_gym.algorithms import Trainer, load_config
 from advice_gym.algorithms.trainer import TrainingInterrupted
@@ -320,7 +320,8 @@ def test_10_messages_share_one_wording_without_pydantic_prefixes(tmp_path, capsy
     spec = _spec(tmp_path, methods=["nope"])
     assert main(["sweep", str(spec), "--dry-run"]) == 2
     error = _error(capsys)
-    assert "methods: unknown method(s) ['nope']" in error and "Value error" not in error
+    assert "methods: unknown method 'nope'; choose from none," in error
+    assert "Value error" not in error
 
 
 def test_10_a_negative_seed_is_named(tmp_path, capsys):
@@ -364,7 +365,7 @@ def test_10_the_training_bar_shows_one_rate(tmp_path):
 
 
 def test_10_the_sweep_bar_counts_steps_across_runs(tmp_path):
-    from adapters.experiments.runner import _StepProgress
+    from adapters.sweeps.runner import _StepProgress
 
     runs = load_spec(_spec(tmp_path)).runs(tmp_path / "runs")
     bar = _StepProgress(runs, {**TINY, "total_steps": 200}, enabled=False)

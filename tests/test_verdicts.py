@@ -7,9 +7,9 @@ import pytest
 
 pytest.importorskip("rliable")
 
-from adapters.experiments.record import SweepFolderError, check_folder, record_spec
-from adapters.experiments.spec import Claim, SweepSpec
-from adapters.experiments.verdicts import Scores, judge, judge_claims
+from adapters.sweeps.record import SweepFolderError, check_folder, record_spec
+from adapters.sweeps.spec import Claim, SweepSpec
+from adapters.sweeps.verdicts import Scores, judge, judge_claims
 
 NONE = "none/no-advice/default"
 ADVISED = "lea-v/strong/default"

@@ -28,7 +28,7 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Write the report and print where it went."""
-    from adapters.experiments.report import write_report, write_run_report
+    from adapters.sweeps.report import write_report, write_run_report
 
     if args.reps < 1:
         raise ValueError(f"--reps must be at least 1 (bootstrap resamples), got {args.reps}")

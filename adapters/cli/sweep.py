@@ -59,8 +59,8 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; 1 when a run failed (each is listed with its log)."""
-    from adapters.experiments.runner import run_sweep
-    from adapters.experiments.spec import load_spec
+    from adapters.sweeps.runner import run_sweep
+    from adapters.sweeps.spec import load_spec
 
     spec = load_spec(args.spec)
     root = args.out or Path("runs") / spec.name
@@ -69,9 +69,9 @@ def run(args: argparse.Namespace) -> int:
     if args.stack_seeds < 1:
         raise ValueError(f"--stack-seeds must be at least 1, got {args.stack_seeds}")
     if args.dry_run:
-        from adapters.experiments.checks import check_runs
-        from adapters.experiments.record import check_folder
-        from adapters.experiments.runner import DONE, select_runs
+        from adapters.sweeps.checks import check_runs
+        from adapters.sweeps.record import check_folder
+        from adapters.sweeps.runner import DONE, select_runs
 
         runs = spec.runs(root)
         check_folder(spec, root, runs)

@@ -111,11 +111,14 @@ def _overrides(args: argparse.Namespace) -> dict[str, object]:
 
 def run(args: argparse.Namespace) -> int:
     """Train (or resume, continue, or find the run complete), then print where outputs went."""
-    from adapters.formats import library_for_config, parse_advisor_argument
+    from adapters.cli.advisor_argument import parse_advisor_argument
+    from adapters.runs import library_for_config
     from adapters.source_tasks import make_task
     from advice_gym.algorithms import Trainer, load_config
+    from advice_gym.algorithms.methods import resolve
 
     config = load_config(args.config, _overrides(args))
+    resolve(config.advice)  # an unknown method or option, before any advisor loads
     extra = [parse_advisor_argument(text) for text in args.advisor or []]
     advisors = library_for_config(config, extra, zoo=args.zoo)
     trainer = Trainer(

@@ -19,6 +19,8 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from adapters._optional import require
+from adapters.formats.bounds import BOUND_OPTION, bounds_box
+from adapters.formats.registry import AdvisorFormat, Option, register_format
 from advice_gym.errors import AdvisorFileError
 
 __all__ = ["OnnxAdvisor"]
@@ -134,3 +136,23 @@ def _check_dims(path: Path, what: str, declared: list[Any], expected: tuple[int,
         raise AdvisorFileError(
             path, f"{what} has a fixed batch size {declared[0]}; use 1 or dynamic"
         )
+
+
+def _load_onnx(path: Path, *, low: Any = None, high: Any = None, **kwargs: Any) -> OnnxAdvisor:
+    given = low is not None or high is not None
+    source = bounds_box(kwargs["action_space"], low, high) if given else None
+    return OnnxAdvisor(path, source_action_space=source, **kwargs)
+
+
+register_format(
+    AdvisorFormat(
+        "onnx",
+        _load_onnx,
+        "ONNX policy graphs (one input, one output), run with ONNX Runtime",
+        {
+            "squashed": Option((bool,), "the graph outputs actions in [-1, 1]", False),
+            "low": BOUND_OPTION,
+            "high": BOUND_OPTION,
+        },
+    )
+)

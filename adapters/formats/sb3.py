@@ -35,6 +35,7 @@ import numpy as np
 from gymnasium import spaces
 
 from adapters._optional import require
+from adapters.formats.registry import AdvisorFormat, Option, register_format
 from advice_gym import MLPAdvisor, Normalize
 from advice_gym.errors import AdvisorFileError
 
@@ -336,3 +337,18 @@ def load_vecnormalize_stats(path: str | Path, *, allow_pickle: bool = False) -> 
         "epsilon": float(fields.get("epsilon", 1e-8)),
         "norm_obs": bool(fields.get("norm_obs", True)),
     }
+
+
+register_format(
+    AdvisorFormat(
+        "sb3",
+        lambda path, **kwargs: load_sb3_advisor(path, **kwargs),
+        "Stable-Baselines3 zips (TD3, DDPG, SAC, PPO, A2C), read without unpickling",
+        {
+            "vecnormalize": Option((str,), "a VecNormalize file the model was trained with"),
+            "allow_pickle": Option(
+                (bool,), "unpickle policy.pth fully (trusted files only)", False
+            ),
+        },
+    )
+)

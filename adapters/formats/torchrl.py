@@ -24,6 +24,8 @@ from gymnasium import spaces
 from numpy.typing import ArrayLike
 
 from adapters._optional import require
+from adapters.formats.bounds import BOUND_OPTION, bounds_box
+from adapters.formats.registry import AdvisorFormat, Option, register_format
 from advice_gym import MLPAdvisor
 from advice_gym.errors import AdvisorFileError
 
@@ -82,7 +84,7 @@ def load_torchrl_advisor(
             activation=activation,
             output_activation="tanh",
             action_space=spaces.Box(-1.0, 1.0, action_space.shape),
-            source_action_space=_bounds_box(action_space, low, high),
+            source_action_space=bounds_box(action_space, low, high),
             metadata={"source": "torchrl", "kind": kind},
         )
     if kind != "mlp":
@@ -149,14 +151,17 @@ def _mlp_layers(label: Path, state: dict[str, np.ndarray]) -> tuple[list[Any], l
     return weights, biases
 
 
-def _bounds_box(
-    action_space: spaces.Box, low: ArrayLike | None, high: ArrayLike | None
-) -> spaces.Box:
-    """TanhNormal's ``[low, high]`` (each defaulting to the env's), checked and broadcast."""
-    lo = action_space.low if low is None else np.asarray(low, dtype=np.float64)
-    hi = action_space.high if high is None else np.asarray(high, dtype=np.float64)
-    lo = np.broadcast_to(lo, action_space.shape).astype(np.float32)
-    hi = np.broadcast_to(hi, action_space.shape).astype(np.float32)
-    if not np.all(np.isfinite([lo, hi])) or np.any(hi <= lo):
-        raise ValueError(f"TanhNormal bounds must be finite with low < high, got {lo} and {hi}")
-    return spaces.Box(lo, hi, action_space.shape)
+register_format(
+    AdvisorFormat(
+        "torchrl",
+        lambda path, **kwargs: load_torchrl_advisor(path, **kwargs),
+        "TorchRL MLP actors saved as weights-only state dicts",
+        {
+            "kind": Option((str,), "the actor", "tanh_normal", ("tanh_normal", "mlp")),
+            "activation": Option((str,), "the hidden activation", "tanh"),
+            "output_activation": Option((str,), "kind=mlp: the last activation", "identity"),
+            "low": BOUND_OPTION,
+            "high": BOUND_OPTION,
+        },
+    )
+)

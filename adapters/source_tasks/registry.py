@@ -164,7 +164,7 @@ def make_task(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
         >>> make_task("advice_gym/HopperBigFoot-v0").action_space.shape
         (3,)
     """
-    from advice_gym.algorithms import make_env
+    from advice_gym.envs import make_env
 
     register_source_tasks()
     return make_env(env_id, **kwargs)

@@ -16,7 +16,7 @@ advisor for ``C`` steps through `advice_gym.GuidedEnv.commit`.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -24,13 +24,15 @@ from gymnasium import spaces
 from pydantic import BaseModel, ConfigDict, Field
 
 from advice_gym.algorithms.common.buffer import Batch
-from advice_gym.algorithms.common.config import DEFAULT_SELECTION_CRITIC, AdviceConfig, AgentConfig
+from advice_gym.algorithms.common.config import AdviceConfig, AgentConfig
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
 __all__ = [
     "LEAP",
     "LEAV",
+    "LEAOptions",
+    "LEAPOptions",
     "LEAVOptions",
     "best_candidates",
     "lea_act",
@@ -40,18 +42,48 @@ __all__ = [
 ]
 
 
-class LEAVOptions(BaseModel):
+class LEAOptions(BaseModel):
+    """What LEA-V and LEA-P share in ``advice.options``.
+
+    Attributes:
+        selection_critic: the critic (and the actor giving the student's candidate) that
+            scores eq. 5's candidates: ``target``, as the authors' code did, or ``online``, as
+            the paper's text says.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    selection_critic: Literal["target", "online"] = "target"
+
+
+class LEAVOptions(LEAOptions):
     """The options of ``lea-v`` (``advice.options``).
 
     Attributes:
         temperature: ``None``: eq. 5 and eq. 6 take the best candidate (the paper's rule); a
             number: they draw a candidate with probabilities ``softmax(Q / temperature)``, at
             acting and in the Bellman target alike.
+
+    Examples:
+        >>> LEAVOptions()
+        LEAVOptions(selection_critic='target', temperature=None)
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
     temperature: float | None = Field(None, gt=0.0)
+
+
+class LEAPOptions(LEAOptions):
+    """The options of ``lea-p`` (``advice.options``).
+
+    Attributes:
+        beta_a: the imitation weight of eq. 2 (0: DDPG's actor loss alone).
+
+    Examples:
+        >>> LEAPOptions(beta_a=10).beta_a
+        10.0
+    """
+
+    beta_a: float = Field(1.0, ge=0.0)
 
 
 def soft_choice(
@@ -141,20 +173,20 @@ def lea_act(
     """LEA's acting rule: with probability ``reuse_prob``, eq. 5 picks among the advice and the
     student's own action; when an advisor wins, commit to it for ``C`` steps.
 
-    The critic (and the actor giving the student's candidate) is the one named by
-    ``advice.selection_critic``. Otherwise, and when the student's action wins, the student
+    The critic (and the actor giving the student's candidate) is the one its options name
+    (`LEAOptions.selection_critic`). Otherwise, and when the student's action wins, the student
     acts with its exploration noise.
     """
     if guided is not None and rng.random() < advice.reuse_prob:
-        which = advice.selection_critic
-        student = agent.policy_mean(obs, which)
         options = getattr(agent, "options", None)
+        which = options.selection_critic if isinstance(options, LEAOptions) else "target"
+        student = agent.policy_mean(obs, which)
         temperature = options.temperature if isinstance(options, LEAVOptions) else None
         best = select_advice(
             agent, obs, info["advice"], info["advice_valid"], student, which, rng, temperature
         )
         if best < guided.num_advisors:
-            guided.commit(best)
+            guided.commit(best, steps=advice.commitment)
             return np.zeros_like(student)  # the wrapper executes the advisor's action
     return agent.act(obs, rng)
 
@@ -163,9 +195,11 @@ class LEAV(TD3):
     """LEA-V: the Bellman target maximises over the stored next-state advice (eq. 6).
 
     Args:
-        *args: as `TD3`.
+        obs_size: as `TD3`.
+        action_space: as `TD3`.
+        config: as `TD3`.
+        device: as `TD3`.
         options: `LEAVOptions` (the paper's rule by default).
-        **kwargs: as `TD3`.
     """
 
     def __init__(
@@ -208,22 +242,27 @@ class LEAP(TD3):
     """LEA-P: DDPG's actor loss plus ``beta_A`` times the imitation of the best advice (eq. 2).
 
     Args:
-        beta_a: the imitation weight.
-        selection_critic: ``"online"`` or ``"target"``: the critic that picks ``a*``.
-        *args: as `TD3`.
-        **kwargs: as `TD3`.
+        obs_size: as `TD3`.
+        action_space: as `TD3`.
+        config: as `TD3`.
+        device: as `TD3`.
+        options: `LEAPOptions`: the imitation weight ``beta_a``, and the critic that picks
+            ``a*`` (``selection_critic``).
     """
 
     def __init__(
         self,
-        *args: object,
-        beta_a: float = 1.0,
-        selection_critic: str = DEFAULT_SELECTION_CRITIC,
-        **kwargs: object,
+        obs_size: int,
+        action_space: spaces.Box,
+        config: AgentConfig,
+        device: str = "cpu",
+        *,
+        options: LEAPOptions | None = None,
     ) -> None:
-        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
-        self.beta_a = beta_a
-        self.selection_critic = selection_critic
+        super().__init__(obs_size, action_space, config, device)
+        self.options = options or LEAPOptions()
+        self.beta_a = self.options.beta_a
+        self.selection_critic = self.options.selection_critic
 
     def imitation_loss(self, batch: Batch, obs: torch.Tensor, mu: torch.Tensor) -> torch.Tensor:
         """``mean_i ||mu(s_i) - a*_i||^2`` (the per-sample squared norm, then the mean)."""

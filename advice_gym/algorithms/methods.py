@@ -1,10 +1,11 @@
 """The table of training methods: each declared once, with everything the trainer needs.
 
 A `Method` names its learner class, how many advisors it takes, whether it runs on a
-`GuidedEnv`, what its transitions store besides ``(s, a, r, s', done)``,
-its acting rule, and the learner's options drawn from the configuration. The configuration's
-``advice.method`` choices and the command line's ``--method`` derive from `METHODS`, so
-adding a method is one `register_method` call.
+`GuidedEnv`, what its transitions store besides ``(s, a, r, s', done)``, its acting rule, and
+the model of its own options (``advice.options``). The configuration holds data only;
+`resolve` checks ``advice.method`` and ``advice.options`` against this table for the trainer,
+the sweep specs and the command line alike. The command line's ``--method`` derives from
+`METHODS`, so adding a method is one module and one `register_method` call.
 
     >>> sorted(METHODS)
     ['a2t', 'finetune', 'ibrl', 'jsrl', 'lea-p', 'lea-v', 'none', 'rpl']
@@ -17,25 +18,44 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ConfigDict, ValidationError
 
 from advice_gym.advisors.base import Advisor
 from advice_gym.advisors.mlp import MLPAdvisor
-from advice_gym.algorithms.common.config import AdviceConfig, validation_problems
+from advice_gym.algorithms.common.config import (
+    AdviceConfig,
+    ConfigError,
+    TrainConfig,
+    validation_problems,
+)
 from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.composed import A2T, RPL, composed_act
 from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act
 from advice_gym.algorithms.jsrl import JSRL, JSRLOptions, jsrl_act
-from advice_gym.algorithms.lea import LEAP, LEAV, LEAVOptions, lea_act, select_advice
+from advice_gym.algorithms.lea import (
+    LEAP,
+    LEAV,
+    LEAOptions,
+    LEAPOptions,
+    LEAVOptions,
+    lea_act,
+    select_advice,
+)
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
 __all__ = [
     "METHODS",
     "ActingRule",
+    "FinetuneOptions",
     "GuidedChoice",
     "Method",
+    "canonical_dump",
+    "method_named",
+    "options_to_learner",
+    "read_config",
     "register_method",
+    "resolve",
     "student_act",
 ]
 
@@ -64,7 +84,8 @@ def lea_choice(
     agent: TD3, obs: np.ndarray, info: dict[str, Any], advice: AdviceConfig, student: np.ndarray
 ) -> int:
     """Eq. 5 at test time: the best of the advice and the student's action, always consulted."""
-    which = advice.selection_critic
+    options = getattr(agent, "options", None)
+    which = options.selection_critic if isinstance(options, LEAOptions) else "target"
     return select_advice(agent, obs, info["advice"], info["advice_valid"], student, which)
 
 
@@ -88,14 +109,30 @@ def student_act(
     return agent.act(obs, rng)
 
 
+class FinetuneOptions(BaseModel):
+    """The options of ``finetune`` (``advice.options``).
+
+    Attributes:
+        advisor: the name of the advisor whose weights start the actor (an MLP advisor).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    advisor: str
+
+
 def _finetune_from(agent: TD3, advisors: Sequence[Advisor], advice: AdviceConfig) -> None:
-    """Initialise the actor (and its target) from the advisor ``advice.finetune_from``."""
-    name = advice.finetune_from or ""
+    """Initialise the actor (and its target) from the advisor ``advice.options.advisor``."""
+    options = resolve(advice).parse_options(advice)
+    assert isinstance(options, FinetuneOptions)
+    name = options.advisor
     chosen = [a for a in advisors if a.name == name]
     if not chosen:
-        raise ValueError(f"finetune_from={name!r}: no such advisor in {[a.name for a in advisors]}")
+        raise ValueError(
+            f"advice.options.advisor={name!r}: no such advisor in {[a.name for a in advisors]}"
+        )
     if not isinstance(chosen[0], MLPAdvisor):
-        raise ValueError(f"finetune_from={name!r}: fine-tuning needs an MLP advisor")
+        raise ValueError(f"advice.options.advisor={name!r}: fine-tuning needs an MLP advisor")
     if not isinstance(agent.actor, Actor):
         raise ValueError(f"fine-tuning needs a plain actor, not {type(agent.actor).__name__}")
     agent.actor.load_advisor(chosen[0])
@@ -115,17 +152,22 @@ class Method:
         description: one line for help texts.
         learner: the learner class (a `TD3`).
         act: the acting rule.
+        uses_advisors: whether it reads the advisor library at all (``none`` does not).
+        is_baseline: the method that the reports compare every other one with.
         guided: train on a `GuidedEnv` holding the advisors.
         random_advisor: whether the GuidedEnv may add its random advisor
             (``advice.random_advisor``); methods built on a fixed library say no.
         min_advisors, max_advisors: how many advisors it takes (``None``: no limit).
-        stores: what transitions keep besides ``(s, a, r, s', done)``: ``"advice"`` (at
-            ``s``) and/or ``"next_advice"`` (at ``s'``).
+        stores_advice: transitions keep the advice on offer at ``s`` besides
+            ``(s, a, r, s', done)``.
+        stores_next_advice: they keep the advice on offer at ``s'``.
         learner_options: the learner's keyword arguments, from the advice configuration and
             the advisors.
         prepare: called once with the new learner and the advisors (e.g. to copy weights).
         options: the pydantic model of the method's own options (``advice.options``); its
             learner receives them parsed, as ``options=``. ``None``: it takes none.
+        former_keys: flat ``advice`` keys of earlier versions that are now options of this
+            method (``{"beta_a": "beta_a"}``); `read_config` moves them.
         guided_choice: how the guided policy picks at test time (no noise, no exploration):
             ``choice(agent, obs, info, advice_config, student_action) -> index``, ``K`` for the
             student. Evaluations then score the guided policy too, beside the student alone.
@@ -135,15 +177,26 @@ class Method:
     description: str
     learner: type[TD3]
     act: ActingRule = student_act
+    uses_advisors: bool = False
+    is_baseline: bool = False
     guided: bool = False
     random_advisor: bool = True
     min_advisors: int = 0
     max_advisors: int | None = None
-    stores: frozenset[str] = field(default_factory=frozenset)
+    stores_advice: bool = False
+    stores_next_advice: bool = False
     learner_options: Callable[[AdviceConfig, Sequence[Advisor]], Mapping[str, Any]] = _no_options
     prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
     options: type[BaseModel] | None = None
     guided_choice: GuidedChoice | None = None
+    former_keys: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if (self.guided or self.min_advisors or self.prepare) and not self.uses_advisors:
+            raise ValueError(
+                f"method {self.name!r} trains on advisors (guided, min_advisors or prepare) "
+                "but says uses_advisors=False"
+            )
 
     def parse_options(self, advice: AdviceConfig) -> BaseModel | None:
         """``advice.options`` as the method's options model.
@@ -162,11 +215,6 @@ class Method:
         except ValidationError as error:
             problems = "; ".join(validation_problems(error, prefix="advice.options."))
             raise ValueError(f"method {self.name!r}: {problems}") from None
-
-    @property
-    def uses_advisors(self) -> bool:
-        """Whether the method reads its advisor library at all (``none`` does not)."""
-        return self.guided or self.prepare is not None
 
     def offers_random_advisor(self, advice: AdviceConfig) -> bool:
         """Whether its `GuidedEnv` adds the random advisor to the library."""
@@ -205,29 +253,143 @@ METHODS: dict[str, Method] = {}
 """The registered methods, by name."""
 
 
-def _parsed_options(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
-    return {"options": METHODS[advice.method].parse_options(advice)}
+def method_named(name: str) -> Method:
+    """The entry called ``name``.
+
+    Raises:
+        ConfigError: no method has that name; the message lists those that exist.
+
+    Examples:
+        >>> method_named("lea-v").guided
+        True
+        >>> try:
+        ...     method_named("lea")
+        ... except ConfigError as error:
+        ...     print(error)
+        unknown method 'lea'; choose from none, finetune, lea-v, lea-p, rpl, a2t, ibrl, jsrl
+    """
+    method = METHODS.get(name)
+    if method is None:
+        known = ", ".join(METHODS)
+        raise ConfigError(f"unknown method {name!r}; choose from {known}")
+    return method
+
+
+def resolve(advice: AdviceConfig) -> Method:
+    """The entry of ``advice.method``, with ``advice.options`` checked against its model.
+
+    The one check of a configuration's method, used by the trainer, the sweep specs and the
+    command line.
+
+    Raises:
+        ConfigError: an unknown method, or options it does not take (named by dotted key).
+
+    Examples:
+        >>> resolve(AdviceConfig(method="lea-p", options={"beta_a": 10})).name
+        'lea-p'
+        >>> try:
+        ...     resolve(AdviceConfig(method="lea-p", options={"beta": 10}))
+        ... except ConfigError as error:
+        ...     print(error)
+        method 'lea-p': advice.options.beta: unknown key
+    """
+    try:
+        method = method_named(advice.method)
+    except ConfigError as error:
+        raise ConfigError(f"advice.method: {error}") from None
+    try:
+        method.parse_options(advice)
+    except ValueError as error:
+        raise ConfigError(str(error)) from None
+    if advice.gate is not None and method.guided_choice is None:
+        selecting = ", ".join(m.name for m in METHODS.values() if m.guided_choice is not None)
+        raise ConfigError(
+            f"advice.gate: method {method.name!r} selects no advice to gate (the gate serves "
+            f"{selecting})"
+        )
+    return method
+
+
+def read_config(data: Mapping[str, Any]) -> TrainConfig:
+    """A configuration as a run folder or checkpoint holds it, written by this version or an
+    earlier one.
+
+    Earlier versions spelled some method options as flat ``advice`` keys (``beta_a``,
+    ``selection_critic``, ``finetune_from``). Each moves into ``advice.options`` when the
+    run's method reads it (`Method.former_keys`); any other is dropped, as the method never
+    read it.
+
+    Raises:
+        pydantic.ValidationError: a configuration this version cannot read.
+
+    Examples:
+        >>> old = {"advice": {"method": "lea-p", "beta_a": 10.0, "finetune_from": None}}
+        >>> read_config(old).advice.options
+        {'beta_a': 10.0}
+    """
+    given = data.get("advice")
+    if not isinstance(given, Mapping):
+        return TrainConfig.model_validate(data)
+    advice = dict(given)
+    method = METHODS.get(str(advice.get("method", AdviceConfig.model_fields["method"].default)))
+    former = {key for entry in METHODS.values() for key in entry.former_keys}
+    moved = {key: advice.pop(key) for key in sorted(former & advice.keys())}
+    options = dict(advice.get("options") or {})
+    if method is not None:
+        for key, value in moved.items():
+            option = method.former_keys.get(key)
+            if option is not None and option not in options:
+                options[option] = value
+    advice["options"] = options
+    return TrainConfig.model_validate({**data, "advice": advice})
+
+
+def canonical_dump(config: TrainConfig) -> dict[str, Any]:
+    """``config`` as JSON data, its method's options complete with their defaults, so that two
+    configurations that train alike compare equal.
+
+    Examples:
+        >>> from advice_gym.algorithms.common.config import load_config
+        >>> given = load_config(overrides={"advice.method": "lea-p"})
+        >>> spelled = load_config(overrides={"advice.method": "lea-p", "advice.options.beta_a": 1})
+        >>> canonical_dump(given) == canonical_dump(spelled)
+        True
+    """
+    dump = config.model_dump(mode="json")
+    method = METHODS.get(config.advice.method)
+    if method is not None and method.options is not None:
+        try:
+            parsed = method.options.model_validate(config.advice.options)
+        except ValidationError:  # left as given: the comparison then names the key
+            return dump
+        dump["advice"]["options"] = parsed.model_dump(mode="json")
+    return dump
+
+
+def options_to_learner(advice: AdviceConfig, advisors: Sequence[Advisor]) -> dict[str, Any]:
+    """``learner_options`` of a method whose learner takes its parsed options as ``options=``."""
+    return {"options": resolve(advice).parse_options(advice)}
 
 
 def register_method(method: Method) -> Method:
     """Add ``method`` to `METHODS` (a name may be registered once)."""
     if method.name in METHODS:
         raise ValueError(f"a method named {method.name!r} is already registered")
-    unknown = set(method.stores) - {"advice", "next_advice"}
-    if unknown:
-        raise ValueError(f"method {method.name!r}: unknown stored fields {sorted(unknown)}")
     METHODS[method.name] = method
     return method
 
 
-register_method(Method("none", "DDPG or TD3 without advice", TD3))
+register_method(Method("none", "DDPG or TD3 without advice", TD3, is_baseline=True))
 register_method(
     Method(
         "finetune",
-        "DDPG or TD3 with the actor initialised from one advisor (advice.finetune_from)",
+        "DDPG or TD3 with the actor initialised from one advisor (advice.options: advisor)",
         TD3,
+        uses_advisors=True,
         min_advisors=1,
         prepare=_finetune_from,
+        options=FinetuneOptions,
+        former_keys={"finetune_from": "advisor"},
     )
 )
 register_method(
@@ -236,28 +398,31 @@ register_method(
         "LEA-V: eq. 5 acting, the Bellman target maximised over the next-state advice (eq. 6)",
         LEAV,
         act=lea_act,
+        uses_advisors=True,
         guided=True,
         min_advisors=1,
-        stores=frozenset({"next_advice"}),
-        learner_options=_parsed_options,
+        stores_next_advice=True,
+        learner_options=options_to_learner,
         options=LEAVOptions,
         guided_choice=lea_choice,
+        former_keys={"selection_critic": "selection_critic"},
     )
 )
 register_method(
     Method(
         "lea-p",
-        "LEA-P: eq. 5 acting, DDPG's actor loss plus beta_A times imitation of the best advice",
+        "LEA-P: eq. 5 acting, DDPG's actor loss plus beta_A times imitation of the best advice "
+        "(advice.options: beta_a, selection_critic)",
         LEAP,
         act=lea_act,
+        uses_advisors=True,
         guided=True,
         min_advisors=1,
-        stores=frozenset({"advice"}),
-        learner_options=lambda advice, advisors: {
-            "beta_a": advice.beta_a,
-            "selection_critic": advice.selection_critic,
-        },
+        stores_advice=True,
+        learner_options=options_to_learner,
+        options=LEAPOptions,
         guided_choice=lea_choice,
+        former_keys={"beta_a": "beta_a", "selection_critic": "selection_critic"},
     )
 )
 
@@ -272,11 +437,13 @@ register_method(
         "RPL: DDPG on base advisor + a learned residual (one advisor)",
         RPL,
         act=composed_act,
+        uses_advisors=True,
         guided=True,
         random_advisor=False,
         min_advisors=1,
         max_advisors=1,
-        stores=frozenset({"advice", "next_advice"}),
+        stores_advice=True,
+        stores_next_advice=True,
         learner_options=_with_advisors,
     )
 )
@@ -286,10 +453,12 @@ register_method(
         "A2T: DDPG on an attention-weighted sum of the advisors and a base network",
         A2T,
         act=composed_act,
+        uses_advisors=True,
         guided=True,
         random_advisor=False,
         min_advisors=1,
-        stores=frozenset({"advice", "next_advice"}),
+        stores_advice=True,
+        stores_next_advice=True,
         learner_options=_with_advisors,
     )
 )
@@ -302,10 +471,11 @@ register_method(
         "choice in the target, a pessimistic ensemble critic (advice.options: beta, ensemble)",
         IBRL,
         act=ibrl_act,
+        uses_advisors=True,
         guided=True,
         min_advisors=1,
-        stores=frozenset({"next_advice"}),
-        learner_options=_parsed_options,
+        stores_next_advice=True,
+        learner_options=options_to_learner,
         options=IBRLOptions,
         guided_choice=ibrl_choice,
     )
@@ -317,11 +487,12 @@ register_method(
         "curriculum (advice.options: strategy, stages, tolerance)",
         JSRL,
         act=jsrl_act,
+        uses_advisors=True,
         guided=True,
         random_advisor=False,
         min_advisors=1,
         max_advisors=1,
-        learner_options=_parsed_options,
+        learner_options=options_to_learner,
         options=JSRLOptions,
     )
 )

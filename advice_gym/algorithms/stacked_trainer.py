@@ -25,7 +25,7 @@ from advice_gym.advisors.base import Advisor
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint
 from advice_gym.algorithms.common.config import TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.methods import METHODS, student_act
+from advice_gym.algorithms.methods import METHODS, Method, resolve, student_act
 from advice_gym.algorithms.stacked import StackedTD3
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.algorithms.trainer import (
@@ -49,9 +49,9 @@ def stackable(config: TrainConfig) -> str | None:
         >>> stackable(load_config(overrides={"advice.method": "lea-v"}))
         "method 'lea-v' acts through a GuidedEnv; only 'none' and 'finetune' can be stacked"
     """
-    method = METHODS[config.advice.method]
-    plain = [m.name for m in METHODS.values() if _plain(m.name)]
-    if not _plain(method.name):
+    method = resolve(config.advice)
+    plain = [m.name for m in METHODS.values() if _plain(m)]
+    if not _plain(method):
         how = "acts through a GuidedEnv" if method.guided else "is not a plain DDPG/TD3"
         return f"method {method.name!r} {how}; only {' and '.join(map(repr, plain))} can be stacked"
     if config.max_episodes is not None:
@@ -62,8 +62,7 @@ def stackable(config: TrainConfig) -> str | None:
     return None
 
 
-def _plain(name: str) -> bool:
-    method = METHODS[name]
+def _plain(method: Method) -> bool:
     return method.learner is TD3 and method.act is student_act and not method.guided
 
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import copy
 import json
 import time
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,11 +29,13 @@ from advice_gym.advisors.base import Advisor
 from advice_gym.advisors.native import save_actor
 from advice_gym.algorithms.common.buffer import ReplayBuffer
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
-from advice_gym.algorithms.common.config import TrainConfig
-from advice_gym.algorithms.common.critic_check import CriticCheck
+from advice_gym.algorithms.common.config import AdviceConfig, TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.methods import METHODS
+from advice_gym.algorithms.critic_check import CriticCheck
+from advice_gym.algorithms.gate import AdvisorGate
+from advice_gym.algorithms.methods import canonical_dump, read_config, resolve
 from advice_gym.algorithms.td3 import TD3
+from advice_gym.envs import make_env
 from advice_gym.files import atomic_write
 from advice_gym.guided_env import AGENT, GuidedEnv
 
@@ -47,31 +48,7 @@ __all__ = [
     "config_differences",
     "evaluate",
     "run_defining",
-    "make_env",
 ]
-
-
-def make_env(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
-    """``gym.make`` with dm_control registered and ``Dict`` observations flattened.
-
-    Examples:
-        >>> make_env("dm_control/cartpole-swingup-v0").observation_space.shape  # a flattened Dict
-        (5,)
-    """
-    if env_id.startswith("dm_control/"):
-        with warnings.catch_warnings():
-            # dm_control probes GLFW first; on a headless machine GLFW warns that DISPLAY is
-            # unset before dm_control moves on to EGL or OSMesa. Nothing to act on.
-            warnings.filterwarnings("ignore", message=".*DISPLAY environment variable")
-            import shimmy
-
-            gym.register_envs(shimmy)
-            env = gym.make(env_id, **kwargs)
-    else:
-        env = gym.make(env_id, **kwargs)
-    if isinstance(env.observation_space, gym.spaces.Dict):
-        env = gym.wrappers.FlattenObservation(env)
-    return env
 
 
 DONE_FILE = "done.json"
@@ -207,7 +184,7 @@ class Trainer:
         env_factory: Callable[[], gym.Env[Any, Any]] | None = None,
     ) -> None:
         self.config = config
-        self.method = METHODS[config.advice.method]
+        self.method = resolve(config.advice)
         self.method.check(config.advice, advisors)
         self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
         base = self.factory()
@@ -251,17 +228,21 @@ class Trainer:
         if self.method.prepare is not None:
             self.method.prepare(self.agent, advisors, config.advice)
         k = len(self.names)
-        self.stores_advice = "advice" in self.method.stores
-        self.stores_next_advice = "next_advice" in self.method.stores
         self.buffer = ReplayBuffer(
             config.agent.buffer_size,
             obs_size,
             int(np.prod(space.shape)),
             num_advisors=k,
-            store_advice=self.stores_advice,
-            store_next_advice=self.stores_next_advice,
+            store_advice=self.method.stores_advice,
+            store_next_advice=self.method.stores_next_advice,
         )
+        self.gate: AdvisorGate | None = None
+        if config.advice.gate is not None and self.guided is not None:
+            self.gate = AdvisorGate(
+                self.names, config.advice.gate, config.agent.gamma, self._student_values
+            )
         self.rng = np.random.default_rng(config.seed)
+        self._advice_cache: tuple[int, int | None, AdviceConfig] = (-1, 0, config.advice)
         self.out_dir = Path(config.out_dir)
         self.checkpoint_path = self.out_dir / "checkpoint.pt"
         self.step = 0
@@ -295,12 +276,13 @@ class Trainer:
             },
             "window": self.window.copy(),
             "rows": list(self.rows),
+            **({"gate": self.gate.state_dict()} if self.gate is not None else {}),
             "config": self.config.model_dump(mode="json"),
         }
 
     def _restore(self, state: dict[str, Any]) -> None:
         try:  # a key added since the checkpoint was written takes its default, as it had then
-            written = TrainConfig.model_validate(state["config"]).model_dump(mode="json")
+            written = canonical_dump(read_config(state["config"]))
         except pydantic.ValidationError as error:
             first = error.errors()[0]
             where = ".".join(str(part) for part in first["loc"])
@@ -309,7 +291,7 @@ class Trainer:
                 f"({where}: {first['msg']}); use another out_dir or delete it"
             ) from None
         step = int(state["counters"]["step"])
-        differing = config_differences(written, self.config.model_dump(mode="json"))
+        differing = config_differences(written, canonical_dump(self.config))
         if "total_steps" in differing and self.config.total_steps >= step:
             differing.remove("total_steps")  # a longer (or shorter, unfinished) run goes on alike
         if differing:
@@ -327,6 +309,8 @@ class Trainer:
         self.elapsed_before = float(counters.get("elapsed_s", 0.0))
         self.window = np.asarray(state["window"]).astype(np.int64)
         self.rows = [dict(r) for r in state["rows"]]
+        if self.gate is not None:
+            self.gate.load_state_dict(state["gate"])
 
     # ------------------------------------------------------------------ the loop
     def run(
@@ -481,15 +465,25 @@ class Trainer:
         executed = next_info.get("executed_action", action)
         acted = int(next_info.get("acted_by", AGENT))
         self.window[acted] += 1  # AGENT (-1) is the last slot: the student
+        if self.gate is not None and self.step >= self.config.agent.warmup_steps:
+            self.gate.observe(
+                np.asarray(obs),
+                acted,
+                float(reward),
+                np.asarray(next_obs),
+                terminated=bool(terminated),
+                truncated=bool(truncated),
+                student_steps=self.advice_in_force().commitment,
+            )
         self.buffer.add(
             obs,
             executed,
             float(reward),
             next_obs,
             bool(terminated),
-            advice=(info["advice"], info["advice_valid"]) if self.stores_advice else None,
+            advice=(info["advice"], info["advice_valid"]) if self.method.stores_advice else None,
             next_advice=(next_info["advice"], next_info["advice_valid"])
-            if self.stores_next_advice
+            if self.method.stores_next_advice
             else None,
         )
         self.step += 1
@@ -569,11 +563,34 @@ class Trainer:
             return np.zeros(space.shape, np.float32)  # the wrapper executes the advisor's action
         if agent_cfg.epsilon > 0 and self.rng.random() < agent_cfg.epsilon:
             return self.rng.uniform(space.low, space.high).astype(np.float32)
+        if self.gate is not None:  # the acting rule sees only the advice the gate offers
+            info = self.gate.masked_info(info, self.rng)
         return self._policy_action(obs, info)
+
+    def _gated(self, info: dict[str, Any]) -> dict[str, Any]:
+        """``info`` with the advisors the gate has closed masked (no probes): the guided
+        policy's evaluation offers only open advisors."""
+        if self.gate is None:
+            return info
+        return {**info, "advice_valid": info["advice_valid"] & self.gate.open_mask()}
+
+    def _student_values(self, states: np.ndarray) -> np.ndarray:
+        """``Q'(s, mu'(s))`` of a few states: the student's value, for the gate."""
+        actions = np.stack([self.agent.policy_mean(s, "target") for s in states])
+        return self.agent.first_critic_values(states, actions, "target")
 
     def _policy_action(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """The method's acting rule (a hook for a driver that computes it for many runs)."""
-        return self.method.act(self.agent, obs, info, self.guided, self.rng, self.config.advice)
+        return self.method.act(self.agent, obs, info, self.guided, self.rng, self.advice_in_force())
+
+    def advice_in_force(self) -> AdviceConfig:
+        """The advice configuration at the current step: ``commitment`` and ``reuse_prob`` as
+        their schedules (``advice.commitment_schedule``, ``advice.reuse_schedule``) set them."""
+        start, until, advice = self._advice_cache
+        if not (start <= self.step and (until is None or self.step < until)):
+            advice = self.config.advice.at(self.step)
+            self._advice_cache = (self.step, self.config.advice.next_change(self.step), advice)
+        return advice
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         cfg = self.config
@@ -599,15 +616,23 @@ class Trainer:
                 self.eval_guided,
                 cfg.eval_episodes,
                 seed,
-                lambda o, i, a: self.method.guided_choice(self.agent, o, i, cfg.advice, a),  # type: ignore[misc]
+                lambda o, i, a: self.method.guided_choice(  # type: ignore[misc]
+                    self.agent, o, self._gated(i), cfg.advice, a
+                ),
             )
             row["eval_return_guided"] = float(np.mean(guided))
             row["eval_guided_advice_share"] = round(share, 4)
+        advice = cfg.advice
+        if advice.reuse_schedule or advice.commitment_schedule:  # what the schedules set now
+            now = self.advice_in_force()
+            row["reuse_prob"], row["commitment"] = now.reuse_prob, now.commitment
         if np.isfinite(check.actual):  # empty cells when no evaluated state counted
             row["eval_value_critic"] = round(check.critic, 4)
             row["eval_value_actual"] = round(check.actual, 4)
         row.update({key: round(value, 6) for key, value in metrics.items()})
         row.update(self.agent.after_evaluation(self.last_return))
+        if self.gate is not None:
+            row.update(self.gate.window_metrics(int(self.window.sum())))
         for name, share in zip([*self.names, "student"], window, strict=True):
             row[f"acted_{name}"] = round(float(share), 4)
         logger.log(row)
@@ -707,7 +732,7 @@ class ConfigMismatchError(ValueError):
     def __init__(
         self, checkpoint: Path, keys: Sequence[str], written: dict[str, Any], now: TrainConfig
     ) -> None:
-        old, new = _flat(written), _flat(now.model_dump(mode="json"))
+        old, new = _flat(written), _flat(canonical_dump(now))
         shown = ", ".join(f"{k} ({old.get(k)!r} there, {new.get(k)!r} now)" for k in keys[:4])
         more = f" and {len(keys) - 4} more" if len(keys) > 4 else ""
         super().__init__(

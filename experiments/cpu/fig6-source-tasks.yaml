@@ -7,7 +7,7 @@
 name: fig6-source-tasks (cpu)
 base:
   env_id: Walker2d-v5
-  advice.finetune_from: td3-Walker2dSmallThigh
+  advice.options.advisor: td3-Walker2dSmallThigh  # the finetune method's option
   preset: authors
   total_steps: 150000
   eval_episodes: 5

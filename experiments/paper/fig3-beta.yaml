@@ -13,11 +13,11 @@ methods: [lea-p, none]
 libraries:
   expert: [{format: zoo, path: ddpg-finger-turn_hard-expert}]
 variants:
-  beta=0: {advice.beta_a: 0.0}
-  beta=1: {advice.beta_a: 1.0}
-  beta=10: {advice.beta_a: 10.0}
-  beta=100: {advice.beta_a: 100.0}
-  beta=1000: {advice.beta_a: 1000.0}
+  beta=0: {advice.options.beta_a: 0.0}
+  beta=1: {advice.options.beta_a: 1.0}
+  beta=10: {advice.options.beta_a: 10.0}
+  beta=100: {advice.options.beta_a: 100.0}
+  beta=1000: {advice.options.beta_a: 1000.0}
 exclude: ["none/*/beta=1*"]
 seeds: [0, 1, 2, 3, 4]
 last_evaluations: 10

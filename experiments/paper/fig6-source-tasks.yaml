@@ -5,7 +5,7 @@
 name: fig6-source-tasks (paper)
 base:
   env_id: Walker2d-v5
-  advice.finetune_from: td3-Walker2dSmallThigh
+  advice.options.advisor: td3-Walker2dSmallThigh  # the finetune method's option
   preset: authors
   total_steps: 2000000
   eval_episodes: 10

@@ -1,12 +1,15 @@
 """Training configuration: pydantic models, loadable from YAML, validated with clear messages.
 
 Defaults follow the LEA authors' code where the paper is silent (see the docs' "Open
-details" page): advice is selected with the *target* critic and consulted with probability
-0.2 at each step where no commitment runs.
+details" page): advice is consulted with probability 0.2 at each step where no commitment runs.
+
+This module holds data only. Which methods exist, and what options each takes, is the method
+table's business (`advice_gym.algorithms.methods.resolve` checks a configuration against it).
 """
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 from typing import Any, Literal
 
@@ -16,17 +19,16 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
-    field_validator,
     model_validator,
 )
 
 __all__ = [
-    "DEFAULT_SELECTION_CRITIC",
     "LEARNER_PRESETS",
     "TRAINING_PRESETS",
     "AgentConfig",
     "AdviceConfig",
     "AdvisorSpec",
+    "GateConfig",
     "TrainConfig",
     "ConfigError",
     "default_out_dir",
@@ -38,9 +40,6 @@ __all__ = [
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-
-DEFAULT_SELECTION_CRITIC: Literal["target", "online"] = "target"
-"""Which critic picks the advice (eq. 5): the authors' code used the target critic."""
 
 LEARNER_PRESETS: dict[str, dict[str, Any]] = {
     "ddpg": {"n_critics": 1, "policy_delay": 1, "target_policy_noise": 0.0},
@@ -130,30 +129,93 @@ class AdvisorSpec(_Strict):
     options: dict[str, Any] = Field(default_factory=dict)
 
 
+class GateConfig(_Strict):
+    """The gate on whole advisors (`advice_gym.algorithms.gate`): an advisor whose recent
+    segments earned less than the student's own, beyond their intervals, is no longer offered.
+
+    Examples:
+        >>> GateConfig().window, GateConfig().probe
+        (50, 0.1)
+    """
+
+    window: int = Field(50, ge=2, description="segments each actor's worth is measured over")
+    min_segments: int = Field(10, ge=2, description="segments each side needs before gating")
+    z: float = Field(1.96, gt=0.0, description="standard errors of each side's interval")
+    probe: float = Field(
+        0.1,
+        ge=0.0,
+        le=1.0,
+        description="chance a closed advisor is still offered at a consultation",
+    )
+
+
 class AdviceConfig(_Strict):
-    """How advice is used: LEA-V, LEA-P, fine-tuning, or none (plain DDPG/TD3)."""
+    """How advice is used: the method, its advisors, and the method's own options.
+
+    ``method`` and ``options`` are checked against the method table, not here:
+    `advice_gym.algorithms.methods.resolve` names an unknown method or option.
+    """
 
     method: str = Field("lea-v", description="a key of advice_gym.algorithms.METHODS")
     advisors: tuple[AdvisorSpec, ...] = ()
     random_advisor: bool = True
     commitment: int = Field(5, ge=1, description="C: steps an advisor is followed (sec. 3.8)")
     reuse_prob: float = Field(0.2, ge=0.0, le=1.0, description="chance to consult advice")
-    selection_critic: Literal["target", "online"] = DEFAULT_SELECTION_CRITIC
-    beta_a: float = Field(1.0, ge=0.0, description="LEA-P imitation weight (eq. 2)")
-    finetune_from: str | None = Field(None, description="advisor name to initialise the actor")
+    commitment_schedule: tuple[tuple[int, int], ...] = Field(
+        (),
+        description="[[step, C], ...]: from each step on, C is that value (before the first "
+        "step: commitment)",
+    )
+    reuse_schedule: tuple[tuple[int, float], ...] = Field(
+        (),
+        description="[[step, p], ...]: from each step on, reuse_prob is that value (before the "
+        "first step: reuse_prob)",
+    )
+    gate: GateConfig | None = Field(
+        None, description="gate whole advisors by their measured worth (methods that select advice)"
+    )
     options: dict[str, Any] = Field(
         default_factory=dict,
-        description="the method's own options, checked by its entry (e.g. ibrl's beta)",
+        description="the method's own options, checked by its entry (e.g. lea-p's beta_a)",
     )
 
-    @field_validator("method")
-    @classmethod
-    def _known_method(cls, method: str) -> str:
-        from advice_gym.algorithms.methods import METHODS
+    @model_validator(mode="after")
+    def _schedules(self) -> AdviceConfig:
+        for name, points, low, high in (
+            ("commitment_schedule", self.commitment_schedule, 1, None),
+            ("reuse_schedule", self.reuse_schedule, 0.0, 1.0),
+        ):
+            steps = [step for step, _ in points]
+            if any(b <= a for a, b in itertools.pairwise(steps)) or min(steps, default=0) < 0:
+                raise ValueError(f"{name}: the steps must be >= 0 and increasing, got {steps}")
+            values = [value for _, value in points]
+            if any(v < low or (high is not None and v > high) for v in values):
+                bounds = f"between {low} and {high}" if high is not None else f"at least {low}"
+                raise ValueError(f"{name}: every value must be {bounds}, got {values}")
+        return self
 
-        if method not in METHODS:
-            raise ValueError(f"unknown method {method!r}; choose from {', '.join(METHODS)}")
-        return method
+    def next_change(self, step: int) -> int | None:
+        """The first step after ``step`` at which a schedule changes a value, if any."""
+        later = [s for s, _ in (*self.commitment_schedule, *self.reuse_schedule) if s > step]
+        return min(later, default=None)
+
+    def at(self, step: int) -> AdviceConfig:
+        """The configuration in force at environment step ``step``: ``commitment`` and
+        ``reuse_prob`` as their schedules set them then (itself when it has none).
+
+        Examples:
+            >>> advice = AdviceConfig(reuse_schedule=((0, 1.0), (20_000, 0.2)),
+            ...                       commitment_schedule=((50_000, 1),))
+            >>> [(a.reuse_prob, a.commitment) for a in map(advice.at, (0, 19_999, 20_000, 60_000))]
+            [(1.0, 5), (1.0, 5), (0.2, 5), (0.2, 1)]
+        """
+        if not self.commitment_schedule and not self.reuse_schedule:
+            return self
+        commitment = next(
+            (c for s, c in reversed(self.commitment_schedule) if s <= step), self.commitment
+        )
+        reuse = next((p for s, p in reversed(self.reuse_schedule) if s <= step), self.reuse_prob)
+        return self.model_copy(update={"commitment": commitment, "reuse_prob": reuse})
 
 
 TRAINING_PRESETS: dict[str, dict[str, Any]] = {
@@ -277,10 +339,6 @@ class TrainConfig(_Strict):
             raise ValueError(
                 f"agent.batch_size ({self.agent.batch_size}) is larger than agent.buffer_size "
                 f"({self.agent.buffer_size})"
-            )
-        if self.advice.method == "finetune" and not self.advice.finetune_from:
-            raise ValueError(
-                "advice.method 'finetune' needs advice.finetune_from (an advisor name)"
             )
         return self
 

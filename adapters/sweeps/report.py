@@ -12,6 +12,7 @@ evaluations.
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,8 +22,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from adapters._optional import require
-from adapters.experiments.spec import NO_LIBRARY, SweepSpec
-from adapters.experiments.statistics import EMA_SPAN, ema, interval_estimates, time_to_threshold
+from adapters.sweeps.spec import NO_LIBRARY, SweepSpec
+from adapters.sweeps.statistics import (
+    EMA_SPAN,
+    ema,
+    interval_estimates,
+    iqm_intervals,
+    probability_of_improvement,
+    time_to_threshold,
+)
 
 __all__ = [
     "Condition",
@@ -44,6 +52,7 @@ class Condition:
     steps: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     returns: list[NDArray[np.float64]] = field(default_factory=list)  # one array per seed
     usage: list[dict[str, NDArray[np.float64]]] = field(default_factory=list)
+    gated: list[dict[str, NDArray[np.float64]]] = field(default_factory=list)  # the gate's
 
     @property
     def label(self) -> str:
@@ -67,7 +76,7 @@ def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
     return {
         key: np.array([float(row.get(key) or "nan") for row in rows], dtype=np.float64)
         for key in columns
-        if key == "step" or key == "eval_return" or key.startswith("acted_")
+        if key == "step" or key == "eval_return" or key.startswith(("acted_", "gated_"))
     }
 
 
@@ -95,6 +104,9 @@ def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
         cond.usage.append(
             {k[len("acted_") :]: v for k, v in data.items() if k.startswith("acted_")}
         )
+        cond.gated.append(
+            {k[len("gated_") :]: v for k, v in data.items() if k.startswith("gated_")}
+        )
     return spec, list(conditions.values()), missing
 
 
@@ -109,20 +121,17 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     Returns:
         The report's path.
     """
-    rmetrics = require("rliable.metrics", "experiments", "The sweep report")
+    require("rliable.metrics", "experiments", "The sweep report")
     out = out or root
     out.mkdir(parents=True, exist_ok=True)
     spec, conditions, missing = load_conditions(root)
     if not conditions:
         raise ValueError(f"{root}: no run has written metrics yet")
     last = spec.last_evaluations
-    scores = {c.label + f" [{c.library}]": c.finals(last)[:, None] for c in conditions}
+    iqms = iqm_intervals({c.label + f" [{c.library}]": c.finals(last) for c in conditions}, reps)
+    from advice_gym.algorithms.methods import method_named
 
-    def iqm(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.array([rmetrics.aggregate_iqm(x)])
-
-    estimates, intervals = interval_estimates(scores, iqm, reps)
-    baselines = {c.variant: c for c in conditions if c.method == "none"}
+    baselines = {c.variant: c for c in conditions if method_named(c.method).is_baseline}
     only_baseline = next(iter(baselines.values())) if len(baselines) == 1 else None
     lines = [
         f"# {spec.name}",
@@ -140,23 +149,20 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     for cond in conditions:
         key = cond.label + f" [{cond.library}]"
         finals = cond.finals(last)
-        low, high = intervals[key][:, 0]
+        estimate, low, high = iqms[key]
         base = baselines.get(cond.variant, only_baseline)
         ratio, improvement = "-", "-"
         if base is not None and base is not cond:
             base_key = base.label + f" [{base.library}]"
-            base_iqm = float(estimates[base_key][0])
+            base_iqm = iqms[base_key][0]
             if base_iqm > 0:  # a ratio of negative returns would read backwards
-                ratio = f"{float(estimates[key][0]) / base_iqm:.2f}"
-            pair = {"pair": (finals[:, None], base.finals(last)[:, None])}
-            p_est, p_ci = interval_estimates(pair, rmetrics.probability_of_improvement, reps)
-            improvement = (
-                f"{float(p_est['pair']):.2f} [{p_ci['pair'][0, 0]:.2f}, {p_ci['pair'][1, 0]:.2f}]"
-            )
+                ratio = f"{estimate / base_iqm:.2f}"
+            p, p_low, p_high = probability_of_improvement(finals, base.finals(last), reps)
+            improvement = f"{p:.2f} [{p_low:.2f}, {p_high:.2f}]"
         few = "†" if len(finals) < spec.min_seeds else ""
         row = (
             f"| {cond.label} | {cond.library} | {len(finals)}{few} | {finals.mean():.1f} ± "
-            f"{finals.std():.1f} | {float(estimates[key][0]):.1f} [{low:.1f}, {high:.1f}] | "
+            f"{finals.std():.1f} | {estimate:.1f} [{low:.1f}, {high:.1f}] | "
             f"{ratio} | {improvement} |"
         )
         if spec.threshold is not None:
@@ -216,8 +222,15 @@ def write_run_report(run: Path, out: Path | None = None) -> Path:
 
     steps, returns = column("step"), column("eval_return")
     acted = [k for k in rows[0] if k.startswith("acted_")]
+    gated = [k for k in rows[0] if k.startswith("gated_")]
     condition = Condition(
-        "run", run.name, "default", steps, [returns], [{k[6:]: column(k) for k in acted}]
+        "run",
+        run.name,
+        "default",
+        steps,
+        [returns],
+        [{k[6:]: column(k) for k in acted}],
+        [{k[6:]: column(k) for k in gated}],
     )
     final = float(returns[-RUN_LAST_EVALUATIONS:].mean())
     lines = [
@@ -228,9 +241,9 @@ def write_run_report(run: Path, out: Path | None = None) -> Path:
         f"{float(np.nanmax(returns)):.1f}.",
         "",
         "| step | return | "
-        + " | ".join(f"acted: {k[6:]}" for k in acted)
+        + " | ".join([*(f"acted: {k[6:]}" for k in acted), *(f"gated: {k[6:]}" for k in gated)])
         + " | critic's value | discounted return | critic / actual |",
-        "|---|---|" + "---|" * len(acted) + "---|---|---|",
+        "|---|---|" + "---|" * (len(acted) + len(gated)) + "---|---|---|",
     ]
     for row in rows:
         critic, actual = (
@@ -240,13 +253,19 @@ def write_run_report(run: Path, out: Path | None = None) -> Path:
         shown = [f"{critic:.1f}", f"{actual:.1f}"] if np.isfinite(critic) else ["-", "-"]
         lines.append(
             f"| {row['step']} | {float(row['eval_return']):.1f} | "
-            + " | ".join(f"{float(row[k] or 'nan'):.2f}" for k in acted)
+            + " | ".join(f"{float(row[k] or 'nan'):.2f}" for k in [*acted, *gated])
             + f" | {shown[0]} | {shown[1]} | {ratio} |"
         )
     lines += [
         "",
         "Critic check: the critic's mean Q(s, mu(s)) over the evaluated states, beside the "
-        "discounted return collected from them; a ratio above 1 is overestimation.",
+        "discounted return collected from them; a ratio above 1 is overestimation."
+        + (
+            " Gated: the share of the steps since the previous evaluation in which the gate "
+            "had closed the advisor."
+            if gated
+            else ""
+        ),
         "",
         "![learning curve](curves.png)",
         "",
@@ -303,10 +322,14 @@ def _plot_usage(conditions: list[Condition], path: Path) -> None:
         n = min(len(u[names[0]]) for u in cond.usage)
         shares = np.stack([np.mean([u[k][:n] for u in cond.usage], axis=0) for k in names])
         ax.stackplot(cond.steps[:n], shares, labels=names)
+        gated = cond.gated[0] if cond.gated and len(cond.gated) == len(cond.usage) else {}
+        for name, style in zip(gated, itertools.cycle(("--", ":", "-.")), strict=False):
+            closed = np.mean([g[name][:n] for g in cond.gated], axis=0)
+            ax.plot(cond.steps[:n], closed, "k" + style, linewidth=1, label=f"{name}: gated")
         ax.set_title(f"{cond.label} [{cond.library}]", fontsize=9)
         ax.set_xlabel("environment steps")
         ax.xaxis.set_major_formatter(_thousands())
-        ax.set_ylabel("share of steps acted")
+        ax.set_ylabel("share of steps acted (dashed: gated)")
         ax.set_ylim(0, 1)
         ax.legend(fontsize=7, loc="lower left")
     if not advised:

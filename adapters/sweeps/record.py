@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from adapters.experiments.spec import PREREGISTERED, Run, SweepSpec
+from adapters.sweeps.spec import PREREGISTERED, Run, SweepSpec
 
 __all__ = ["SweepFolderError", "check_folder", "record_spec", "spec_sha256"]
 
@@ -51,7 +51,30 @@ def recorded_spec(root: Path) -> SweepSpec | None:
     path = root / SPEC_FILE
     if not path.exists():
         return None
-    return SweepSpec.model_validate(json.loads(path.read_text()))
+    return SweepSpec.model_validate(_respelled(json.loads(path.read_text())))
+
+
+def _respelled(data: dict[str, Any]) -> dict[str, Any]:
+    """A spec recorded before the method options moved into ``advice.options``: its flat
+    ``advice.beta_a`` (and the like) in ``base`` and the variants, spelled as today."""
+    from advice_gym.algorithms.methods import METHODS
+
+    former = {k: v for method in METHODS.values() for k, v in method.former_keys.items()}
+
+    def respell(overrides: dict[str, Any]) -> dict[str, Any]:
+        out = {}
+        for key, value in overrides.items():
+            flat = key.removeprefix("advice.")
+            moved = key.startswith("advice.") and flat in former
+            out[f"advice.options.{former[flat]}" if moved else key] = value
+        return out
+
+    variants = data.get("variants") or {}
+    return {
+        **data,
+        "base": respell(data.get("base") or {}),
+        **({"variants": {k: respell(v) for k, v in variants.items()}} if variants else {}),
+    }
 
 
 def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
@@ -68,7 +91,8 @@ def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
     """
     from pydantic import ValidationError
 
-    from advice_gym.algorithms import TrainConfig, load_config
+    from advice_gym.algorithms import load_config
+    from advice_gym.algorithms.methods import canonical_dump, read_config
     from advice_gym.algorithms.trainer import config_differences
 
     old = recorded_spec(root)
@@ -95,13 +119,13 @@ def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
             continue
         config = load_config(overrides=run.config_overrides(spec.base))
         try:  # a key added since the run was made takes its default, as it had then
-            made = TrainConfig.model_validate(json.loads(written.read_text()))
+            made = read_config(json.loads(written.read_text()))
         except ValidationError:
             raise SweepFolderError(
                 f"{written} holds a configuration this version cannot read: give the spec a "
                 "new --out"
             ) from None
-        keys = config_differences(made.model_dump(mode="json"), config.model_dump(mode="json"))
+        keys = config_differences(canonical_dump(made), canonical_dump(config))
         keys = [k for k in keys if k != "threads"]
         if keys:
             raise SweepFolderError(

@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from adapters._optional import require
-from adapters.experiments.checks import check_runs
-from adapters.experiments.record import check_folder, record_spec
-from adapters.experiments.spec import Run, SweepSpec
+from adapters.sweeps.checks import check_runs
+from adapters.sweeps.record import check_folder, record_spec
+from adapters.sweeps.spec import Run, SweepSpec
 from advice_gym.errors import one_line
 
 __all__ = ["RunOutcome", "run_one", "run_stack", "run_sweep", "select_runs", "stacks"]
@@ -122,7 +122,7 @@ def _train(runs: Sequence[Run], base: dict[str, Any], threads: int) -> list[RunO
     try:
         import torch
 
-        from adapters.formats import library_for_config
+        from adapters.runs import library_for_config
         from adapters.source_tasks import make_task
         from advice_gym.algorithms import Trainer, load_config
         from advice_gym.algorithms.stacked_trainer import StackedTrainer

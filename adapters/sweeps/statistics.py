@@ -9,7 +9,7 @@ condition's interval is the range of the seeds: verdicts need at least 5 seeds a
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -24,6 +24,8 @@ __all__ = [
     "ema",
     "interval_estimates",
     "iqm",
+    "iqm_intervals",
+    "probability_of_improvement",
     "time_to_threshold",
 ]
 
@@ -73,6 +75,47 @@ def iqm(scores: NDArray[np.float64]) -> float:
     """
     metrics = require("rliable.metrics", "experiments", "The interquartile mean")
     return float(metrics.aggregate_iqm(np.asarray(scores, dtype=np.float64)[:, None]))
+
+
+def iqm_intervals(
+    scores: Mapping[str, NDArray[np.float64]], reps: int = 2000
+) -> dict[str, tuple[float, float, float]]:
+    """``(IQM, low, high)`` of each condition's per-seed scores: rliable's interquartile mean
+    and its stratified-bootstrap 95% interval.
+
+    Examples:
+        >>> out = iqm_intervals({"a": np.array([1.0, 2.0, 3.0, 4.0, 100.0])}, reps=200)
+        >>> out["a"][0], out["a"][1] <= 3.0 <= out["a"][2]
+        (3.0, True)
+    """
+    metrics = require("rliable.metrics", "experiments", "The interquartile mean")
+
+    def aggregate(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([metrics.aggregate_iqm(matrix)])
+
+    columns = {k: np.asarray(v, dtype=np.float64)[:, None] for k, v in scores.items()}
+    estimates, intervals = interval_estimates(columns, aggregate, reps)
+    return {
+        k: (float(estimates[k][0]), float(intervals[k][0, 0]), float(intervals[k][1, 0]))
+        for k in scores
+    }
+
+
+def probability_of_improvement(
+    a: NDArray[np.float64], b: NDArray[np.float64], reps: int = 2000
+) -> tuple[float, float, float]:
+    """``(P(a > b), low, high)``: rliable's probability that a run of ``a`` scores above one
+    of ``b``, with its stratified-bootstrap 95% interval.
+
+    Examples:
+        >>> p, low, high = probability_of_improvement(np.arange(5.0) + 10, np.arange(5.0))
+        >>> p
+        1.0
+    """
+    metrics = require("rliable.metrics", "experiments", "The probability of improvement")
+    pair = {"pair": (np.asarray(a, np.float64)[:, None], np.asarray(b, np.float64)[:, None])}
+    estimate, interval = interval_estimates(pair, metrics.probability_of_improvement, reps)
+    return float(estimate["pair"]), float(interval["pair"][0, 0]), float(interval["pair"][1, 0])
 
 
 def interval_estimates(scores: Any, func: Any, reps: int = 2000) -> tuple[Any, Any]:

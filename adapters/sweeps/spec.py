@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 __all__ = [
     "CLAIM_KINDS",
@@ -106,6 +106,9 @@ class SweepSpec(BaseModel):
         libraries: advisor libraries by name, each a list of advisor specs
             (``{format, path, name, options}``); methods without advice ignore them.
         variants: named sets of dotted overrides (``{"C=1": {"advice.commitment": 1}}``).
+            A method option (``advice.options.beta_a``) set in ``base`` or a variant reaches
+            the methods whose options model has it, and no other; one that no method of the
+            spec takes is an error.
         seeds: the seeds.
         last_evaluations: the final performance of a run is the mean of this many of its
             last evaluations.
@@ -150,12 +153,23 @@ class SweepSpec(BaseModel):
     @field_validator("methods")
     @classmethod
     def _known(cls, methods: tuple[str, ...]) -> tuple[str, ...]:
-        from advice_gym.algorithms.methods import METHODS
+        from advice_gym.algorithms.methods import method_named
 
-        unknown = [m for m in methods if m not in METHODS]
-        if unknown:
-            raise ValueError(f"unknown method(s) {unknown}; choose from {', '.join(METHODS)}")
+        for method in methods:
+            method_named(method)
         return methods
+
+    @model_validator(mode="after")
+    def _options_taken(self) -> SweepSpec:
+        settings = [("base", self.base), *(("variant " + k, v) for k, v in self.variants.items())]
+        for where, overrides in settings:
+            for key in _option_keys(overrides):
+                if not any(key in _options_of(method) for method in self.methods):
+                    raise ValueError(
+                        f"{where}: advice.options.{key}: no method of this spec takes it "
+                        f"({', '.join(self.methods)})"
+                    )
+        return self
 
     def runs(self, root: Path) -> list[Run]:
         """Every run of the grid, with its folder under ``root``, seed by seed.
@@ -170,7 +184,7 @@ class SweepSpec(BaseModel):
                 library has a number of advisors its method does not take.
         """
         from advice_gym.algorithms.common.config import ConfigError, load_config
-        from advice_gym.algorithms.methods import METHODS
+        from advice_gym.algorithms.methods import method_named
 
         out: list[Run] = []
         used: set[str] = set()
@@ -178,7 +192,7 @@ class SweepSpec(BaseModel):
         for seed, method, (variant, overrides) in itertools.product(
             self.seeds, self.methods, self.variants.items()
         ):
-            entry = METHODS[method]
+            entry = method_named(method)
             libraries = self.libraries.items() if entry.uses_advisors else [(NO_LIBRARY, ())]
             for library, advisors in libraries:
                 condition = f"{method}/{library}/{variant}"
@@ -210,6 +224,28 @@ class SweepSpec(BaseModel):
         return out
 
 
+OPTIONS = "advice.options"
+
+
+def _option_keys(overrides: dict[str, Any]) -> list[str]:
+    """The method options that dotted overrides set (``advice.options.<key>``)."""
+    keys = []
+    for key, value in overrides.items():
+        if key == OPTIONS and isinstance(value, dict):
+            keys += list(value)
+        elif key.startswith(OPTIONS + "."):
+            keys.append(key.split(".")[2])
+    return keys
+
+
+def _options_of(method: str) -> set[str]:
+    """The option names that ``method``'s options model takes."""
+    from advice_gym.algorithms.methods import method_named
+
+    model = method_named(method).options
+    return set(model.model_fields) if model is not None else set()
+
+
 def advisor_label(advisor: dict[str, Any]) -> str:
     """How messages name an advisor spec of a library: its name, else its path or format."""
     return str(advisor.get("name") or advisor.get("path") or advisor.get("format", "native"))
@@ -238,9 +274,15 @@ class Run:
         return (self.method, self.library, self.variant)
 
     def config_overrides(self, base: dict[str, Any]) -> dict[str, Any]:
-        """The run's configuration: ``base``, then its variant, method, library and seed."""
-        data: dict[str, Any] = {k: v for k, v in base.items()}
-        data.update(self.overrides)
+        """The run's configuration: ``base``, then its variant, method, library and seed; of
+        the method options they set, those its method takes."""
+        taken = _options_of(self.method)
+        data: dict[str, Any] = {}
+        for key, value in [*base.items(), *self.overrides.items()]:
+            if key == OPTIONS and isinstance(value, dict):
+                data.update({f"{OPTIONS}.{k}": v for k, v in value.items() if k in taken})
+            elif not key.startswith(OPTIONS + ".") or key.split(".")[2] in taken:
+                data[key] = value
         data.update(
             {
                 "advice.method": self.method,

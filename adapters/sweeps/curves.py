@@ -1,4 +1,4 @@
-"""Learning curves from ``metrics.csv`` files: mean over seeds, smoothed as in the paper."""
+"""Learning curves from ``metrics.csv`` files: mean over seeds of the smoothed return (`ema`)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["read_curve", "smooth", "mean_curve", "plot_curves"]
+from adapters.sweeps.statistics import ema
+
+__all__ = ["read_curve", "mean_curve", "plot_curves"]
 
 
 def read_curve(path: str | Path, column: str = "eval_return") -> tuple[NDArray, NDArray]:
@@ -21,23 +23,12 @@ def read_curve(path: str | Path, column: str = "eval_return") -> tuple[NDArray, 
     return (np.array([float(r["step"]) for r in rows]), np.array([float(r[column]) for r in rows]))
 
 
-def smooth(values: NDArray, span: int = 10) -> NDArray:
-    """Exponential moving average with ``alpha = 2 / (span + 1)`` (``span`` evaluations)."""
-    alpha = 2.0 / (span + 1.0)
-    out = np.empty(len(values))
-    acc = float(values[0])
-    for i, value in enumerate(values):
-        acc = alpha * float(value) + (1 - alpha) * acc if i else acc
-        out[i] = acc
-    return out
-
-
 def mean_curve(paths: Sequence[str | Path], span: int = 10) -> tuple[NDArray, NDArray, NDArray]:
     """Steps, mean and standard deviation over runs of the smoothed evaluation return."""
     curves = [read_curve(p) for p in paths]
     n = min(len(s) for s, _ in curves)
     steps = curves[0][0][:n]
-    values = np.stack([smooth(v[:n], span) for _, v in curves])
+    values = np.stack([ema(v[:n].astype(np.float64), span) for _, v in curves])
     return steps, values.mean(axis=0), values.std(axis=0)
 
 

@@ -25,7 +25,7 @@ def describe_machine(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
         A line such as ``"Intel(R) Xeon(R) CPU @ 2.00GHz, model 85, 2 cores"``.
 
     Example:
-        >>> from adapters.experiments.machine import describe_machine
+        >>> from adapters.sweeps.machine import describe_machine
         >>> describe_machine().endswith(f", {os.cpu_count()} cores")
         True
     """

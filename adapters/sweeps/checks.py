@@ -12,7 +12,7 @@ import json
 from collections.abc import Sequence
 from typing import Any
 
-from adapters.experiments.spec import Run, SweepSpec
+from adapters.sweeps.spec import Run, SweepSpec
 
 __all__ = ["SweepCheckError", "check_runs"]
 
@@ -28,10 +28,10 @@ def check_runs(spec: SweepSpec, runs: Sequence[Run]) -> None:
         SweepCheckError: the first run that cannot start, with its folder and the dotted key,
             env id or advisor file at fault.
     """
-    from adapters.formats import library_for_config
+    from adapters.runs import library_for_config
     from adapters.source_tasks import make_task
     from advice_gym.algorithms import ConfigError, load_config
-    from advice_gym.algorithms.methods import METHODS
+    from advice_gym.algorithms.methods import resolve
     from advice_gym.errors import one_line
 
     tasks: dict[str, str | None] = {}
@@ -61,6 +61,6 @@ def check_runs(spec: SweepSpec, runs: Sequence[Run]) -> None:
         if isinstance(loaded, str):
             raise SweepCheckError(f"run {run.folder}: {loaded}")
         try:
-            METHODS[config.advice.method].check(config.advice, loaded)
+            resolve(config.advice).check(config.advice, loaded)
         except ValueError as exc:
             raise SweepCheckError(f"run {run.folder}: {one_line(exc)}") from None

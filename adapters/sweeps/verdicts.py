@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from adapters.experiments.spec import Claim, SweepSpec
-from adapters.experiments.statistics import bootstrap, iqm, time_to_threshold
+from adapters.sweeps.spec import Claim, SweepSpec
+from adapters.sweeps.statistics import bootstrap, iqm, time_to_threshold
 
 __all__ = ["TESTABLE_FRACTION", "Verdict", "judge", "judge_claims", "Scores"]
 
