@@ -7,14 +7,16 @@
 # zoo's td3-Walker2dBackward, trained on a source task that pays for moving backward (return
 # -32 on the target, 3 m backward in 353 steps).
 #
+# The variant "gate": LEA-V with the gate on whole advisors at its default settings
+# (advice.gate: window 50, min_segments 10, z 1.96, probe 0.1), with the adversary only.
 # Conditions to come, pre-registered here by name: the variant "best" (the LEA-V configuration
-# experiments/modern/ablation-hopper.yaml chooses, by the rule stated there) and "gate" /
-# "best-gate" (the gate on whole advisors, alone and with the best configuration), added to
-# this spec when they exist; a claim whose side has no finished run reads "not run yet".
+# experiments/modern/ablation-hopper.yaml chooses, by the rule stated there) and "best-gate"
+# (the gate with the best configuration), added to this spec when they exist; a claim whose
+# side has no finished run reads "not run yet".
 #
 # Score: the mean of a run's last 3 evaluations (10 deterministic episodes of the student
-# alone). Budget: 7 conditions x 5 seeds = 35 runs of 150,000 steps, about 35 CPU-minutes a TD3
-# run on the 2-core AMD EPYC (more with five critics): about 25 CPU-hours, over several sittings.
+# alone). Budget: 8 conditions x 5 seeds = 40 runs of 150,000 steps, about 35 CPU-minutes a TD3
+# run on the 2-core AMD EPYC (more with five critics): about 28 CPU-hours, over several sittings.
 name: modern-walker2d-advice
 base:
   env_id: Walker2d-v5
@@ -31,6 +33,10 @@ libraries:
     - {format: zoo, path: td3-Walker2dBigFoot}
     - {format: zoo, path: td3-Walker2dGravityOneAndQuarter}
   adversary: [{format: zoo, path: td3-Walker2dBackward}]
+variants:
+  default: {}
+  gate: {advice.gate: {}}
+exclude: ["none/*/gate", "ibrl/*/gate", "lea-v/one/gate", "lea-v/three/gate"]
 seeds: [0, 1, 2, 3, 4]
 last_evaluations: 3
 threshold: 1000
