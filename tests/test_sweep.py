@@ -181,7 +181,10 @@ def test_two_sweeps_on_one_folder_share_its_runs(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_ray_backend_gives_the_local_backends_metrics(tmp_path):
+def test_the_ray_backend_gives_the_local_backends_metrics_without_a_shared_folder(tmp_path):
+    """Ray tasks train in folders of their own (no file system shared with the driver); each
+    run's results come back through the object store into the driver's --out. With a shared
+    checkpoint folder the tasks train there instead, and the results come back the same."""
     ray = pytest.importorskip("ray")
     from adapters.sweeps.runner import run_sweep
 
@@ -190,12 +193,52 @@ def test_the_ray_backend_gives_the_local_backends_metrics(tmp_path):
     ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR")
     try:
         remote = run_sweep(spec, tmp_path / "ray", progress=False, backend="ray")
+        shared = run_sweep(
+            spec,
+            tmp_path / "ray-shared",
+            progress=False,
+            backend="ray",
+            checkpoints=tmp_path / "shared",
+        )
     finally:
         ray.shutdown()
     assert [o.status for o in local] == [o.status for o in remote] == ["done"] * 4
+    assert [o.status for o in shared] == ["done"] * 4
     for run in spec.runs(tmp_path / "local"):
-        other = tmp_path / "ray" / run.id
-        assert _metrics(run.folder) == _metrics(other), run.id
+        for out in ("ray", "ray-shared"):
+            other = tmp_path / out / run.id
+            assert _metrics(run.folder) == _metrics(other), (out, run.id)
+            kept = {p.name for p in other.iterdir()}
+            assert {"metrics.csv", "config.json", "config.yaml", "done.json"} <= kept
+            assert not kept & {"checkpoint.pt", "running.json"}  # never written to --out
+        trained_in = json.loads((tmp_path / "ray" / run.id / "config.json").read_text())
+        assert not trained_in["out_dir"].startswith(str(tmp_path))  # a folder of the task's
+        assert (tmp_path / "shared" / run.id / "checkpoint.pt").exists()
+
+
+def test_a_task_retried_with_a_shared_checkpoint_resumes_it(tmp_path):
+    """What a retried Ray task does: with a checkpoint in the shared folder (its first attempt
+    stopped at step 300), it resumes, and ends as the run made in one go."""
+    from adapters.runs import library_for_config
+    from adapters.sweeps.runner import run_elsewhere
+    from advice_gym.algorithms import Trainer, load_config
+
+    spec = load_spec(_spec(tmp_path))
+    (run,) = [r for r in spec.runs(tmp_path / "out") if r.id == "lea-v/random-2/default/seed0"]
+    shared = tmp_path / "shared"
+    config = load_config(
+        overrides={**run.config_overrides(spec.base), "out_dir": str(shared / run.id)}
+    )
+    Trainer(config, library_for_config(config)).run(stop_after_steps=300)
+    ((outcome, resumed),) = run_elsewhere([run], spec.base, str(shared))
+    assert outcome.status == "done"
+    ((_, straight),) = run_elsewhere([run], spec.base, None)
+
+    def rows(files: dict[str, bytes]) -> list[dict[str, str]]:
+        table = list(csv.DictReader(files["metrics.csv"].decode().splitlines()))
+        return [{k: v for k, v in row.items() if k != "steps_per_s"} for row in table]
+
+    assert len(rows(resumed)) == 6 and rows(resumed) == rows(straight)  # every 100 steps
 
 
 def test_a_baseline_run_in_one_variant_serves_every_variant(tmp_path):

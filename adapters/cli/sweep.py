@@ -33,6 +33,20 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument("--address", help="ray: the address of an existing cluster")
     parser.add_argument(
+        "--checkpoints",
+        type=Path,
+        metavar="DIR",
+        help="ray: a folder every node sees, where the tasks train and checkpoint their runs so "
+        "that a retried task resumes; without it each task trains in a folder of its node and "
+        "starts over when retried (the results come back to --out either way)",
+    )
+    parser.add_argument(
+        "--retries",
+        type=int,
+        default=2,
+        help="ray: how many times a task lost with its node runs again",
+    )
+    parser.add_argument(
         "--stack-seeds",
         type=int,
         default=1,
@@ -68,6 +82,12 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
     if args.stack_seeds < 1:
         raise ValueError(f"--stack-seeds must be at least 1, got {args.stack_seeds}")
+    if args.retries < 0:
+        raise ValueError(f"--retries must be 0 or more, got {args.retries}")
+    if args.backend != "ray" and args.checkpoints is not None:
+        raise ValueError(
+            "--checkpoints is for --backend ray (the local backend checkpoints in --out)"
+        )
     if args.dry_run:
         from adapters.sweeps.checks import check_runs
         from adapters.sweeps.record import check_folder
@@ -89,6 +109,8 @@ def run(args: argparse.Namespace) -> int:
         address=args.address,
         seeds_per_stack=args.stack_seeds,
         only=args.only or (),
+        checkpoints=args.checkpoints,
+        retries=args.retries,
     )
     failed = [o for o in outcomes if o.status == "failed"]
     done = sum(o.status == "done" for o in outcomes)

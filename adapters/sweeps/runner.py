@@ -5,7 +5,8 @@ checkpoint; a failing one does not stop the others and is reported at the end wi
 and its ``error.log``. Several invocations, or machines sharing the folder, can complete one
 sweep between them, at the same time too: a run in progress holds ``running.json`` (its host
 and process), and another sweep leaves that run to it. A lock left by a process of this host
-that no longer exists is taken over.
+that no longer exists is taken over. On Ray, tasks train in folders of their own nodes and
+send their runs' results back to the driver (`run_elsewhere`).
 """
 
 from __future__ import annotations
@@ -199,6 +200,8 @@ def run_sweep(
     address: str | None = None,
     seeds_per_stack: int = 1,
     only: Sequence[str] = (),
+    checkpoints: Path | None = None,
+    retries: int = 2,
 ) -> list[RunOutcome]:
     """Run every run of ``spec`` under ``root``, each with one torch thread.
 
@@ -214,6 +217,13 @@ def run_sweep(
             (methods without advice only; see `stacks`).
         only: glob patterns over ``method/library/variant``: train only the runs of the
             conditions they match now (the spec and its checks still cover every run).
+        checkpoints: ``ray``: a folder every node sees, where each task trains its run and
+            checkpoints it, so that a retried task resumes; ``None`` (no shared file system):
+            each task trains in a folder of its own on its node, and a retried task starts
+            over. Either way a run's results (metrics, configuration, done record, students,
+            TensorBoard events) come back to the driver through Ray's object store and are
+            written under ``root``.
+        retries: ``ray``: how many times a task lost with its node is run again.
 
     Returns:
         One outcome per run, in the spec's order.
@@ -237,7 +247,7 @@ def run_sweep(
 
     jobs_to_run = stacks(pending, spec.base, seeds_per_stack)
     if backend == "ray":
-        _run_on_ray(jobs_to_run, spec.base, address, record)
+        _run_on_ray(jobs_to_run, spec.base, address, record, checkpoints, retries)
     elif jobs <= 1:  # in this process, one job after the other
         left = len(pending)
         for job in jobs_to_run:
@@ -298,22 +308,84 @@ def _run_in_pool(
                     record(outcome, left, jobs)
 
 
+RunFiles = dict[str, bytes]
+"""A run folder's files by relative path, as a Ray task sends them back."""
+
+NOT_SENT = (LOCK, "checkpoint.pt")
+"""What a task keeps on its node: its lock, and its checkpoint (shared only when asked)."""
+
+
+def run_elsewhere(
+    runs: Sequence[Run], base: dict[str, Any], checkpoints: str | None
+) -> list[tuple[RunOutcome, RunFiles]]:
+    """Train ``runs`` in a folder of this process's node (under ``checkpoints`` when given,
+    a fresh temporary folder otherwise) and return each outcome with the run's files."""
+    import dataclasses
+    import shutil
+    import tempfile
+
+    work = Path(checkpoints) if checkpoints else Path(tempfile.mkdtemp(prefix="advice-gym-run-"))
+    moved = [dataclasses.replace(run, folder=work / run.id) for run in runs]
+    try:
+        outcomes = run_stack(moved, base)
+        sent = [
+            {
+                str(path.relative_to(run.folder)): path.read_bytes()
+                for path in sorted(run.folder.rglob("*"))
+                if path.is_file() and path.name not in NOT_SENT
+            }
+            if run.folder.exists()
+            else {}
+            for run in moved
+        ]
+    finally:
+        if not checkpoints:
+            shutil.rmtree(work, ignore_errors=True)
+    return list(zip(outcomes, sent, strict=True))
+
+
+def _write_back(run: Run, files: RunFiles) -> None:
+    """Write a run's files, as a task sent them, into its folder under the driver's root."""
+    for relative, content in files.items():
+        path = run.folder / relative
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(content)
+
+
 def _run_on_ray(
-    jobs_to_run: list[list[Run]], base: dict[str, Any], address: str | None, record: Any
+    jobs_to_run: list[list[Run]],
+    base: dict[str, Any],
+    address: str | None,
+    record: Any,
+    checkpoints: Path | None,
+    retries: int,
 ) -> None:
-    """Each job as a Ray task of one CPU; the outcomes as they come."""
+    """Each job as a Ray task of one CPU, retried when its node is lost; the outcomes as they
+    come, the runs' files written under the driver's root."""
     ray = require("ray", "ray", "The Ray backend of advice-gym sweep")
     if not ray.is_initialized():
         ray.init(address=address, include_dashboard=False, logging_level="ERROR")
     cpus = int(ray.cluster_resources().get("CPU", 1))
-    task = ray.remote(num_cpus=1)(run_stack)
-    refs = [task.remote(job, base) for job in jobs_to_run]
+    task = ray.remote(num_cpus=1, max_retries=retries)(run_elsewhere)
+    shared = str(checkpoints.resolve()) if checkpoints is not None else None
+    pending = {task.remote(job, base, shared): job for job in jobs_to_run}
     left = sum(len(job) for job in jobs_to_run)
-    while refs:
-        finished, refs = ray.wait(refs, num_returns=1)
-        for outcome in ray.get(finished[0]):
+    while pending:
+        finished, _ = ray.wait(list(pending), num_returns=1)
+        job = pending.pop(finished[0])
+        by_id = {run.id: run for run in job}
+        for outcome, files in ray.get(finished[0]):
+            if files:
+                _write_back(by_id[outcome.run_id], files)
             left -= 1
-            record(outcome, left, cpus)
+            record(_driver_outcome(outcome, by_id[outcome.run_id]), left, cpus)
+
+
+def _driver_outcome(outcome: RunOutcome, run: Run) -> RunOutcome:
+    """``outcome`` with its ``error.log`` pointing into the driver's copy of the run."""
+    if outcome.log is None:
+        return outcome
+    return RunOutcome(outcome.run_id, outcome.status, outcome.error, run.folder / outcome.log.name)
 
 
 class _StepProgress:
