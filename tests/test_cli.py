@@ -198,6 +198,10 @@ def _broken_native(tmp_path) -> str:
         (["--method", "finetune"], "advice.options.advisor: Field required"),
         (["--config", "LEA"], "advice.method: unknown method 'lea'; choose from none,"),
         (["--method", "lea-p", "--set", "advice.options.beta=1"], "advice.options.beta: unknown"),
+        (
+            ["--set", "advice.beta_a=3"],
+            "advice.beta_a: unknown key; it is now advice.options.beta_a",
+        ),
         (["--zoo", "Nothing"], "no shipped advisor matches 'Nothing'"),
     ],
 )

@@ -356,6 +356,14 @@ class ConfigError(ValueError):
         self.problems = problems if problems is not None else [message]
 
 
+MOVED_KEYS: dict[str, str] = {
+    "advice.beta_a": "advice.options.beta_a (lea-p)",
+    "advice.selection_critic": "advice.options.selection_critic (lea-v, lea-p)",
+    "advice.finetune_from": "advice.options.advisor (finetune)",
+}
+"""Keys of earlier versions and where they live now, for the message that rejects them."""
+
+
 def validation_problems(error: ValidationError, prefix: str = "") -> list[str]:
     """One ``dotted.key: message (got value)`` per problem, in this project's words.
 
@@ -380,7 +388,8 @@ def validation_problems(error: ValidationError, prefix: str = "") -> list[str]:
         message = message.replace("Input should be ", "must be ")
         got = item.get("input")
         if item["type"] == "extra_forbidden":
-            message = "unknown key"
+            moved = MOVED_KEYS.get(where.removeprefix(prefix))
+            message = "unknown key" + (f"; it is now {moved}" if moved else "")
         elif "input" in item and not isinstance(got, dict):
             message += f" (got {got!r})"
         problems.append(f"{where}: {message}" if where else message)
