@@ -25,7 +25,7 @@ import torch
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.networks import Actor, Critic
 from advice_gym.algorithms.common.stacked_networks import StackedMLP, linear_layers
-from advice_gym.algorithms.td3 import TD3, TrainingDivergedError, make_optimizer
+from advice_gym.algorithms.td3 import TD3, check_finite, make_optimizer, polyak, smoothed_action
 
 __all__ = ["StackedTD3"]
 
@@ -123,10 +123,9 @@ class StackedTD3:
         with torch.no_grad():
             next_action = self.actor_target(next_obs) * self.scale + self.bias
             if cfg.target_policy_noise > 0:
-                noise = self._target_noise(next_action.shape) * cfg.target_policy_noise
-                noise = noise.clamp(-cfg.target_noise_clip, cfg.target_noise_clip)
-                next_action = torch.max(
-                    torch.min(next_action + noise * self.scale, self._high), self._low
+                noise = self._target_noise(next_action.shape)
+                next_action = smoothed_action(
+                    next_action, noise, cfg, self.scale, self._low, self._high
                 )
             next_value = self._values(self.critic_target, next_obs, next_action)
             target = rewards + cfg.gamma * (1.0 - terminated) * next_value.min(dim=0).values
@@ -152,16 +151,12 @@ class StackedTD3:
             self._clip_gradients("actor")
             self.actor_optimizer.step()
             reported["actor_loss"] = actor_losses.detach()
-            torch._foreach_lerp_(self._params["actor_target"], self._params["actor"], cfg.tau)
-            torch._foreach_lerp_(self._params["critic_target"], self._params["critic"], cfg.tau)
+            polyak(self._params["actor_target"], self._params["actor"], cfg.tau)
+            polyak(self._params["critic_target"], self._params["critic"], cfg.tau)
         columns = {name: values.cpu().tolist() for name, values in reported.items()}
         metrics = [{name: columns[name][s] for name in columns} for s in range(self.seeds)]
         for s, row in enumerate(metrics):
-            for name, value in row.items():
-                if not np.isfinite(value):
-                    raise TrainingDivergedError(
-                        f"{name} of stacked seed {s} became {value} at update {self.updates}"
-                    )
+            check_finite(row, self.updates, f" of stacked seed {s}")
         return metrics
 
     def _clip_gradients(self, name: str) -> None:

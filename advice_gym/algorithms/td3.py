@@ -22,7 +22,15 @@ from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AgentConfig
 from advice_gym.algorithms.common.networks import Actor, Critic
 
-__all__ = ["TD3", "TrainingDivergedError", "make_optimizer", "numpy_forward"]
+__all__ = [
+    "TD3",
+    "TrainingDivergedError",
+    "check_finite",
+    "make_optimizer",
+    "numpy_forward",
+    "polyak",
+    "smoothed_action",
+]
 
 NumpyLayers = list[tuple[NDArray[np.float32], NDArray[np.float32]]]
 """``(weight (out, in), bias (out,))`` of each linear layer of an MLP."""
@@ -61,6 +69,39 @@ def make_optimizer(params: Any, config: AgentConfig, lr: float) -> torch.optim.O
 
 class TrainingDivergedError(RuntimeError):
     """A loss became NaN or infinite."""
+
+
+def smoothed_action(
+    action: torch.Tensor,
+    noise: torch.Tensor,
+    config: AgentConfig,
+    scale: torch.Tensor,
+    low: torch.Tensor,
+    high: torch.Tensor,
+) -> torch.Tensor:
+    """TD3's target smoothing: ``noise`` (standard normal, the shape of ``action``) scaled by
+    ``target_policy_noise`` and clipped, added in units of the half-range, then the action
+    clipped to ``[low, high]``. The one implementation, for one learner and for stacked ones.
+    """
+    noise = noise * config.target_policy_noise
+    noise = noise.clamp(-config.target_noise_clip, config.target_noise_clip)
+    return torch.max(torch.min(action + noise * scale, high), low)
+
+
+@torch.no_grad()
+def polyak(targets: list[torch.Tensor], sources: list[torch.Tensor], tau: float) -> None:
+    """``target <- (1 - tau) target + tau source`` for every pair, in one fused call."""
+    torch._foreach_lerp_(targets, sources, tau)
+
+
+def check_finite(metrics: dict[str, float], update: int, who: str = "") -> None:
+    """Raise `TrainingDivergedError` when a logged loss or value is NaN or infinite."""
+    for name, value in metrics.items():
+        if not np.isfinite(value):
+            raise TrainingDivergedError(
+                f"{name}{who} became {value} at update {update}; stopping (the last "
+                "checkpoint is kept)"
+            )
 
 
 class TD3:
@@ -236,10 +277,9 @@ class TD3:
     def smoothed(self, next_action: torch.Tensor) -> torch.Tensor:
         """TD3's target smoothing: clipped Gaussian noise added, then clipped to the bounds."""
         if self.config.target_policy_noise > 0:
-            noise = torch.randn_like(next_action) * self.config.target_policy_noise
-            noise = noise.clamp(-self.config.target_noise_clip, self.config.target_noise_clip)
-            next_action = torch.max(
-                torch.min(next_action + noise * self._scale, self._high_t), self._low_t
+            noise = torch.randn_like(next_action)
+            return smoothed_action(
+                next_action, noise, self.config, self._scale, self._low_t, self._high_t
             )
         return next_action
 
@@ -308,12 +348,7 @@ class TD3:
             metrics.update(extra)
             self._polyak("actor")
             self._polyak("critic")
-        for name, value in metrics.items():
-            if not np.isfinite(value):
-                raise TrainingDivergedError(
-                    f"{name} became {value} at update {self.updates}; stopping (the last "
-                    "checkpoint is kept)"
-                )
+        check_finite(metrics, self.updates)
         return metrics
 
     def _clip_gradients(self, name: str) -> None:
@@ -324,10 +359,9 @@ class TD3:
         for param in self._params["critic"]:
             param.requires_grad_(flag)
 
-    @torch.no_grad()
     def _polyak(self, name: str) -> None:
         """``target <- (1 - tau) target + tau net``, all parameters in one fused call."""
-        torch._foreach_lerp_(self._params[f"{name}_target"], self._params[name], self.config.tau)
+        polyak(self._params[f"{name}_target"], self._params[name], self.config.tau)
 
     # ------------------------------------------------------------------ checkpoints
     def state_dict(self) -> dict[str, Any]:
