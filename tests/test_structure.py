@@ -144,6 +144,7 @@ def test_a_method_with_options_of_its_own_is_one_module_and_one_entry(tmp_path):
     the table and reach its learner; nothing else changes."""
     import numpy as np
     import pytest
+    from conftest import pendulum_config
     from pydantic import BaseModel, ConfigDict, Field
 
     from advice_gym import CallableAdvisor
@@ -186,22 +187,17 @@ def test_a_method_with_options_of_its_own_is_one_module_and_one_entry(tmp_path):
         zero = CallableAdvisor(lambda obs: np.zeros((len(obs), 1)), name="zero")
         shares = {}
         for share in (0.0, 1.0):
-            config = load_config(
-                overrides={
-                    "env_id": "Pendulum-v1",
-                    "total_steps": 300,
-                    "eval_every": 300,
+            config = pendulum_config(
+                tmp_path / str(share),
+                "share",
+                steps=300,
+                **{
                     "eval_episodes": 1,
-                    "out_dir": str(tmp_path / str(share)),
-                    "progress": False,
-                    "tensorboard": False,
-                    "advice.method": "share",
                     "advice.options.share": share,
                     "advice.commitment": 1,
                     "agent.hidden_sizes": [16],
-                    "agent.batch_size": 32,
                     "agent.warmup_steps": 100,
-                }
+                },
             )
             trainer = Trainer(config, [zero])
             assert trainer.agent.options == ShareOptions(share=share)
