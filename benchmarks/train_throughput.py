@@ -36,7 +36,9 @@ HIDDEN = [256, 256]
 BATCH = 256
 
 
-def hopper_config(method: str, total: int, warmup: int, out_dir: str, seed: int = 0) -> TrainConfig:
+def hopper_config(
+    method: str, total: int, warmup: int, out_dir: str, seed: int = 0, algorithm: str = "ddpg"
+) -> TrainConfig:
     """The benchmarks' run: Hopper-v5, ``HIDDEN`` networks, batch ``BATCH``, one update per
     step after ``warmup`` random steps, no evaluation or checkpoint before the end."""
     return load_config(
@@ -45,6 +47,7 @@ def hopper_config(method: str, total: int, warmup: int, out_dir: str, seed: int 
             "seed": seed,
             "total_steps": total,
             "advice.method": method,
+            "agent.algorithm": algorithm,
             "agent.hidden_sizes": HIDDEN,
             "agent.batch_size": BATCH,
             "agent.warmup_steps": warmup,
@@ -69,15 +72,16 @@ def ours(method: str, steps: int, warmup: int) -> float:
     return time.perf_counter() - start
 
 
-def sb3_ddpg(steps: int, warmup: int) -> float | None:
-    """Seconds for ``steps`` steps of SB3's DDPG with the same hyperparameters."""
+def sb3_seconds(steps: int, warmup: int, algorithm: str = "ddpg") -> float | None:
+    """Seconds for ``steps`` steps of SB3's DDPG (or TD3, with its own defaults for the delay
+    and the target smoothing) with the same hyperparameters."""
     try:
-        from stable_baselines3 import DDPG
+        from stable_baselines3 import DDPG, TD3
         from stable_baselines3.common.noise import NormalActionNoise
     except ImportError:
         return None
     env = gym.make("Hopper-v5")
-    model = DDPG(
+    model = {"ddpg": DDPG, "td3": TD3}[algorithm](
         "MlpPolicy",
         env,
         learning_starts=warmup,
@@ -140,7 +144,7 @@ def main() -> None:
         "advice-gym DDPG": lambda: ours("none", args.steps, args.warmup),
         "advice-gym LEA-V (3 advisors + random)": lambda: ours("lea-v", args.steps, args.warmup),
         "advice-gym LEA-P (3 advisors + random)": lambda: ours("lea-p", args.steps, args.warmup),
-        "Stable-Baselines3 DDPG": lambda: sb3_ddpg(args.steps, args.warmup),
+        "Stable-Baselines3 DDPG": lambda: sb3_seconds(args.steps, args.warmup),
     }
     samples: dict[str, list[float]] = {name: [] for name in configs}
     for _ in range(args.rounds):

@@ -14,6 +14,7 @@ torch = pytest.importorskip("torch")
 
 from conftest import pendulum_config  # noqa: E402
 
+from advice_gym import CallableAdvisor  # noqa: E402
 from advice_gym.algorithms import TD3, Trainer, load_config  # noqa: E402
 from advice_gym.algorithms.common.buffer import Batch  # noqa: E402
 from advice_gym.algorithms.common.checkpoint import load_checkpoint  # noqa: E402
@@ -24,25 +25,32 @@ from advice_gym.algorithms.stacked_trainer import StackedTrainer, stackable  # n
 HOPPER_OBS, HOPPER_SPACE = 11, gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
 
 
-def _batch(rng: np.random.Generator, size: int = 64) -> Batch:
+def _batch(rng: np.random.Generator, size: int = 64, advisors: int = 0) -> Batch:
+    def advice() -> tuple[np.ndarray | None, np.ndarray | None]:
+        if not advisors:
+            return None, None
+        valid = rng.random((size, advisors)) < 0.8  # some advice missing, as at episode ends
+        return rng.uniform(-1, 1, (size, advisors, 3)).astype(np.float32), valid
+
     return Batch(
         rng.normal(size=(size, HOPPER_OBS)).astype(np.float32),
         rng.uniform(-1, 1, (size, 3)).astype(np.float32),
         rng.normal(size=size).astype(np.float32),
         rng.normal(size=(size, HOPPER_OBS)).astype(np.float32),
         (rng.random(size) < 0.1).astype(np.float32),
-        None,
-        None,
-        None,
-        None,
+        *advice(),
+        *advice(),
     )
 
 
-def _learners(config: AgentConfig, seeds: int) -> tuple[list[TD3], list[torch.Generator]]:
+def _learners(
+    config: AgentConfig, seeds: int, make=None
+) -> tuple[list[TD3], list[torch.Generator]]:
     agents, generators = [], []
     for seed in range(seeds):
         torch.manual_seed(seed)
-        agents.append(TD3(HOPPER_OBS, HOPPER_SPACE, config))
+        build = make or TD3
+        agents.append(build(HOPPER_OBS, HOPPER_SPACE, config))
         generators.append(torch.Generator().manual_seed(100 + seed))
     return agents, generators
 
@@ -78,6 +86,68 @@ def test_a_stacked_update_is_each_seed_updated_alone(algorithm, max_grad_norm):
         assert probe.updates == agent.updates == 12
 
 
+def _method_learner(name: str):
+    """A learner factory and an agent configuration for each method's loss."""
+    from advice_gym.algorithms.ibrl import IBRL, IBRLOptions
+    from advice_gym.algorithms.jsrl import JSRL, JSRLOptions
+    from advice_gym.algorithms.lea import LEAP, LEAV, LEAPOptions, LEAVOptions
+
+    td3 = AgentConfig(algorithm="td3", hidden_sizes=(32, 32), max_grad_norm=0.5)
+    return {
+        "lea-v": (lambda *a: LEAV(*a), td3),
+        "lea-v-soft": (lambda *a: LEAV(*a, options=LEAVOptions(temperature=0.3)), td3),
+        "lea-p": (lambda *a: LEAP(*a, options=LEAPOptions(beta_a=2.0)), td3),
+        "ibrl": (lambda *a: IBRL(*a, options=IBRLOptions()), td3),
+        "ibrl-soft": (lambda *a: IBRL(*a, options=IBRLOptions(beta=10.0)), td3),
+        "jsrl": (lambda *a: JSRL(*a, options=JSRLOptions(max_horizon=10)), td3),
+        "ensemble": (
+            TD3,
+            td3.model_copy(update={"n_critics": 4, "target_critics": 2, "critic_layer_norm": True}),
+        ),
+    }[name]
+
+
+@pytest.mark.parametrize(
+    "method", ["lea-v", "lea-v-soft", "lea-p", "ibrl", "ibrl-soft", "jsrl", "ensemble"]
+)
+def test_every_methods_stacked_update_is_each_seed_updated_alone(method):
+    """One implementation of each method's loss serves one seed and a stack: a stacked seed
+    follows its single learner to float rounding, random draws (target noise, IBRL's members,
+    soft choices) included."""
+    make, config = _method_learner(method)
+    agents, generators = _learners(config, 3, make)
+    alone = [copy.deepcopy(a) for a in agents]
+    streams = [torch.Generator().set_state(g.get_state()) for g in generators]
+    stack = StackedTD3(agents, generators)
+    rng = np.random.default_rng(0)
+    batches = [[_batch(rng, advisors=2) for _ in range(3)] for _ in range(8)]
+    for step in batches:
+        stacked_metrics = stack.update(step)
+    for seed, agent in enumerate(alone):
+        for step in batches:
+            torch.set_rng_state(streams[seed].get_state())
+            metrics = agent.update(step[seed])
+            streams[seed].set_state(torch.get_rng_state())
+        assert stacked_metrics[seed].keys() == metrics.keys()
+        for name, value in metrics.items():
+            assert stacked_metrics[seed][name] == pytest.approx(value, rel=1e-4, abs=1e-5)
+        probe = copy.deepcopy(agent)
+        stack.copy_into(seed, probe)
+        torch.testing.assert_close(_weights(probe), _weights(agent), rtol=0, atol=1e-5)
+        assert probe._members == agent._members  # IBRL's members drawn from the seed's stream
+    if method.startswith("ibrl"):
+        assert len({tuple(stack.members(s)) for s in range(3)}) > 1, "each seed draws its own"
+
+
+def test_a_composed_policy_is_refused_by_the_stack():
+    from advice_gym.algorithms.composed import RPL
+
+    base = CallableAdvisor(lambda obs: np.zeros((len(obs), 3)), name="zero")
+    agents = [RPL(HOPPER_OBS, HOPPER_SPACE, AgentConfig(), advisors=[base]) for _ in range(2)]
+    with pytest.raises(ValueError, match="composes its policy"):
+        StackedTD3(agents, [torch.Generator(), torch.Generator()])
+
+
 def test_a_seed_copied_out_of_the_stack_continues_as_the_stack_would():
     config = AgentConfig(algorithm="td3", hidden_sizes=(32,))
     agents, generators = _learners(config, 2)
@@ -96,7 +166,8 @@ def test_a_seed_copied_out_of_the_stack_continues_as_the_stack_would():
     stack.copy_into(1, check)
     torch.testing.assert_close(_weights(out), _weights(check), rtol=0, atol=1e-6)
     rebuilt = StackedTD3([out], [torch.Generator()])  # and back into a stack of its own
-    assert rebuilt.critic_optimizer.state[rebuilt.critic.weights[0]]["exp_avg"].abs().sum() > 0
+    learner = rebuilt.learner
+    assert learner.critic_optimizer.state[learner.critic.net.weights[0]]["exp_avg"].abs().sum() > 0
 
 
 def _pendulum(tmp_path, seed: int, name: str, steps: int, **extra):
@@ -118,6 +189,55 @@ def test_stacked_seeds_act_as_their_single_runs_until_rounding_parts_them(tmp_pa
         rows = list(csv.DictReader((tmp_path / f"stacked{seed}" / "metrics.csv").open()))
         assert [int(r["step"]) for r in rows] == [560]
         assert (tmp_path / f"stacked{seed}" / "student.safetensors").exists()
+
+
+@pytest.mark.parametrize("method", ["lea-v", "ibrl", "jsrl"])
+def test_stacked_seeds_of_a_method_with_advice_act_as_their_single_runs(tmp_path, method):
+    from conftest import swing_up
+
+    pd = CallableAdvisor(swing_up, name="pd")
+    advisors = [pd] if method == "jsrl" else [pd, CallableAdvisor(lambda o: -swing_up(o), "anti")]
+    extra = {"advice.method": method, "agent.algorithm": "td3"}
+    if method == "jsrl":
+        extra["advice.options.max_horizon"] = 30
+    configs = [_pendulum(tmp_path, s, "stacked", 540, **extra) for s in (0, 1)]
+    stacked = StackedTrainer(configs, advisors)
+    stacked.run()
+    for seed in (0, 1):
+        alone = Trainer(_pendulum(tmp_path, seed, "alone", 540, **extra), advisors)
+        alone.run()
+        ours, theirs = stacked.seeds[seed].buffer, alone.buffer
+        np.testing.assert_array_equal(ours.actions[:500], theirs.actions[:500])
+        # after the warm-up the advice chosen and the actions taken are the single run's
+        np.testing.assert_allclose(ours.actions[500:520], theirs.actions[500:520], atol=1e-4)
+        ours_rows = next(csv.DictReader((tmp_path / f"stacked{seed}" / "metrics.csv").open()))
+        their_rows = next(csv.DictReader((tmp_path / f"alone{seed}" / "metrics.csv").open()))
+        shares = [k for k in their_rows if k.startswith("acted_")]
+        assert shares and all(ours_rows[k] == their_rows[k] for k in shares)
+
+
+def test_a_stack_of_lea_v_seeds_resumes_exactly(tmp_path):
+    """A stack continued from its seeds' checkpoints repeats the uninterrupted stack."""
+    from conftest import swing_up
+
+    advisors = [CallableAdvisor(swing_up, name="pd")]
+    extra = {"advice.method": "lea-v", "eval_every": 400}
+    StackedTrainer([_pendulum(tmp_path, s, "parts", 800, **extra) for s in (0, 1)], advisors).run()
+    continued = StackedTrainer(
+        [_pendulum(tmp_path, s, "parts", 1200, **extra) for s in (0, 1)], advisors
+    ).run()
+    whole = StackedTrainer(
+        [_pendulum(tmp_path, s, "whole", 1200, **extra) for s in (0, 1)], advisors
+    ).run()
+    for seed in (0, 1):
+        assert continued[seed].steps == whole[seed].steps == 1200
+        parts = list(csv.DictReader((tmp_path / f"parts{seed}" / "metrics.csv").open()))
+        once = list(csv.DictReader((tmp_path / f"whole{seed}" / "metrics.csv").open()))
+        assert [r["step"] for r in parts] == [r["step"] for r in once] == ["400", "800", "1200"]
+        for a, b in zip(parts, once, strict=True):
+            assert {k: v for k, v in a.items() if k != "steps_per_s"} == {
+                k: v for k, v in b.items() if k != "steps_per_s"
+            }
 
 
 @pytest.mark.slow
@@ -145,7 +265,7 @@ def test_a_stack_stopped_at_different_steps_continues_each_seed_alone(tmp_path):
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"advice.method": "lea-v"}, "acts through a GuidedEnv"),
+        ({"advice.method": "rpl"}, "composes its policy"),
         ({"agent.batch_size": 32}, "may differ only in seed and out_dir"),
         ({"out_dir": "same"}, "one out_dir each"),
         ({"max_episodes": 10}, "lockstep"),
@@ -162,13 +282,16 @@ def test_what_cannot_be_stacked_is_refused(tmp_path, change, message):
         second = _pendulum(tmp_path, 1, "b", 1000, **change)
     else:
         second = _pendulum(tmp_path, 1, "b", 1000, **change)
+    advisors = [CallableAdvisor(lambda o: np.zeros((len(o), 1)), name="zero")]
     with pytest.raises(ValueError, match=message):
-        StackedTrainer([first, second])
+        StackedTrainer([first, second], advisors)
 
 
-def test_stackable_names_the_methods_that_can():
+def test_stackable_names_the_methods_that_cannot():
     finetune = {"advice.method": "finetune", "advice.options.advisor": "expert"}
     assert stackable(load_config(overrides=finetune)) is None
-    assert "'none' and 'finetune'" in (
-        stackable(load_config(overrides={"advice.method": "rpl"})) or ""
-    )
+    for method in ("lea-v", "lea-p", "ibrl", "jsrl", "none"):
+        assert stackable(load_config(overrides={"advice.method": method})) is None
+    for method in ("rpl", "a2t"):
+        reason = stackable(load_config(overrides={"advice.method": method}))
+        assert reason is not None and "composes its policy" in reason

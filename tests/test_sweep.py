@@ -270,25 +270,30 @@ def test_stacked_seeds_in_a_sweep_train_the_seeds_of_a_condition_together(tmp_pa
     jobs = stacks(spec.runs(root), spec.base, seeds_per_stack=2)
     assert [[r.id for r in job] for job in jobs] == [
         ["none/no-advice/default/seed0", "none/no-advice/default/seed1"],
-        ["lea-v/random-2/default/seed0"],  # LEA-V acts through a GuidedEnv: alone
-        ["lea-v/random-2/default/seed1"],
+        ["lea-v/random-2/default/seed0", "lea-v/random-2/default/seed1"],
     ]
+    with_rpl = load_spec(_spec(tmp_path, "  random-1: [{format: random}]")).model_copy(
+        update={"methods": ("rpl",), "exclude": ("rpl/random-2/*",)}
+    )
+    alone = stacks(with_rpl.runs(root), with_rpl.base, seeds_per_stack=2)
+    assert [len(job) for job in alone] == [1, 1]  # RPL composes its policy: each seed alone
     args = ["sweep", str(_spec(tmp_path)), "--out", str(root), "--jobs", "1", "--quiet"]
     assert main([*args, "--stack-seeds", "2"]) == 0
-    summary = json.loads((root / "none/no-advice/default/seed0/done.json").read_text())
-    assert summary["stacked_with"] == ["none/no-advice/default/seed1"]
-    assert "stacked_with" not in json.loads(
-        (root / "lea-v/random-2/default/seed0/done.json").read_text()
-    )
+    for job in jobs:
+        summary = json.loads((job[0].folder / "done.json").read_text())
+        assert summary["stacked_with"] == [job[1].id]
     # the stacked runs are those a StackedTrainer makes of the same configurations
-    none_runs = jobs[0]
-    configs = [
-        load_config(overrides={**r.config_overrides(spec.base), "out_dir": str(tmp_path / r.id)})
-        for r in none_runs
-    ]
-    StackedTrainer(configs).run()
-    for r in none_runs:
-        assert _metrics(r.folder) == _metrics(tmp_path / r.id)
+    from adapters.runs import library_for_config
+
+    for j, job in enumerate(jobs):
+        folders = [tmp_path / f"again{j}-{i}" for i in range(len(job))]
+        configs = [
+            load_config(overrides={**r.config_overrides(spec.base), "out_dir": str(folder)})
+            for r, folder in zip(job, folders, strict=True)
+        ]
+        StackedTrainer(configs, library_for_config(configs[0])).run()
+        for r, folder in zip(job, folders, strict=True):
+            assert _metrics(r.folder) == _metrics(folder)
     assert main([*args, "--stack-seeds", "0"]) == 2  # a user error, in one line
 
 

@@ -126,12 +126,13 @@ class ComposedPolicy(TD3):
         smoothed = self.smoothed(action)
         return self.critic_target(next_obs, smoothed, self._members).min(dim=0).values
 
-    def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
+    def actor_loss(
+        self, batch: Batch, obs: torch.Tensor
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """``-Q_1(s, pi(s))``, the gradient flowing through the composition."""
         advice, valid = self._stored(batch, at_next=False)
         action, diagnostics = self.policy(obs, advice, valid)
-        metrics = {key: float(value.detach()) for key, value in diagnostics.items()}
-        return -self.policy_value(obs, action).mean(), metrics
+        return -self.policy_value(obs, action).mean(dim=-1), diagnostics
 
 
 class ResidualActor(nn.Module):

@@ -25,7 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AdviceConfig, AgentConfig
-from advice_gym.algorithms.td3 import TD3
+from advice_gym.algorithms.td3 import TD3, soft_choice
 from advice_gym.guided_env import GuidedEnv
 
 __all__ = [
@@ -86,22 +86,6 @@ class LEAPOptions(LEAOptions):
     beta_a: float = Field(1.0, ge=0.0)
 
 
-def soft_choice(
-    values: torch.Tensor, beta: float, generator: torch.Generator | None = None
-) -> torch.Tensor:
-    """Row-wise indices drawn from ``softmax(beta * values)``; ``-inf`` values are never drawn.
-
-    Examples:
-        >>> values = torch.tensor([[0.0, 1.0, -torch.inf]])
-        >>> [round(p, 3) for p in torch.softmax(1.0 * values, dim=1)[0].tolist()]
-        [0.269, 0.731, 0.0]
-        >>> int(soft_choice(values, 1.0)[0]) in (0, 1)
-        True
-    """
-    probabilities = torch.softmax(beta * values, dim=1)
-    return torch.multinomial(probabilities, 1, generator=generator)[:, 0]
-
-
 def soft_index(values: np.ndarray, beta: float, rng: np.random.Generator) -> int:
     """One index drawn from ``softmax(beta * values)`` of a vector (``-inf``: never)."""
     logits = beta * (values - values.max())
@@ -110,8 +94,8 @@ def soft_index(values: np.ndarray, beta: float, rng: np.random.Generator) -> int
 
 
 def mask_invalid(values: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
-    """``-inf`` for masked advisors; ``values`` is ``(B, K + 1)``, the student last."""
-    mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
+    """``-inf`` for masked advisors; ``values`` is ``(..., B, K + 1)``, the student last."""
+    mask = torch.cat([valid, torch.ones_like(valid[..., :1])], dim=-1)
     return values.masked_fill(~mask, -torch.inf)
 
 
@@ -123,15 +107,16 @@ def best_candidates(
     student: torch.Tensor,
     which: str,
 ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Argmax over ``advice (B, K, A) | {student (B, A)}`` of ``Q(s, ·)``.
+    """Argmax over ``advice (..., B, K, A) | {student (..., B, A)}`` of ``Q(s, ·)``.
 
     Returns:
-        ``(index, action)``: ``index`` in ``[0, K]`` (``K`` is the student), ``action (B, A)``.
+        ``(index, action)``: ``index`` in ``[0, K]`` (``K`` is the student), ``action
+        (..., B, A)``.
     """
-    candidates = torch.cat([advice, student[:, None, :]], dim=1)
+    candidates = torch.cat([advice, student[..., None, :]], dim=-2)
     values = mask_invalid(agent.candidate_values(obs, candidates, which), valid)
-    index = values.argmax(dim=1)
-    return index, candidates[torch.arange(len(index)), index]
+    index = values.argmax(dim=-1)
+    return index, torch.take_along_dim(candidates, index[..., None, None], dim=-2)[..., 0, :]
 
 
 def select_advice(
@@ -227,15 +212,16 @@ class LEAV(TD3):
                 f"{type(self).__name__} needs the next-state advice stored with each transition"
             )
         student = self.target_action(next_obs)
-        candidates = torch.cat([self.tensor(batch.next_advice), student[:, None, :]], dim=1)
+        advice = self.tensor(batch.next_advice)
+        candidates = torch.cat([advice, student[..., None, :]], dim=-2)
         values = self.candidate_values(next_obs, candidates, "target", twin_min=True)
         valid = torch.as_tensor(batch.next_advice_valid, device=self.device)
         values = mask_invalid(values, valid)
         beta = self.choice_beta()
         if beta is None:
-            return values.max(dim=1).values
-        chosen = soft_choice(values, beta)
-        return values[torch.arange(len(chosen)), chosen]
+            return values.max(dim=-1).values
+        chosen = self.draw_index(values, beta)
+        return values.gather(-1, chosen[..., None])[..., 0]
 
 
 class LEAP(TD3):
@@ -276,11 +262,13 @@ class LEAP(TD3):
             mu.detach(),
             self.selection_critic,
         )
-        return ((mu - best) ** 2).sum(dim=1).mean()
+        return ((mu - best) ** 2).sum(dim=-1).mean(dim=-1)
 
-    def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
+    def actor_loss(
+        self, batch: Batch, obs: torch.Tensor
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """``-Q_1(s, mu(s)) + beta_A * imitation``, both averaged over the batch."""
         mu = self.actor(obs)
-        rl = -self.policy_value(obs, mu).mean()
+        rl = -self.policy_value(obs, mu).mean(dim=-1)
         imitation = self.imitation_loss(batch, obs, mu)
-        return rl + self.beta_a * imitation, {"imitation_loss": float(imitation.detach())}
+        return rl + self.beta_a * imitation, {"imitation_loss": imitation}

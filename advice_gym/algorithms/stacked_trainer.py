@@ -1,9 +1,13 @@
 """Several seeds of one run trained in one process, their learners stacked (`StackedTD3`).
 
-Each seed is a `Trainer` of its own, with its env, evaluation env, replay buffer, random
-generators, run folder and metrics, exactly as a separate run would have them; the stack
-only replaces the per-seed actor forward pass and update by batched ones. The seeds advance
-in lockstep, one env step each, then one stacked update.
+Each seed is a `Trainer` of its own, with its env (a `GuidedEnv` for the methods that take
+advice), evaluation env, replay buffer, random generators, run folder and metrics, exactly as
+a separate run would have them; the stack replaces the per-seed update by one stacked update
+of the method's learner, and for methods that act without advice the per-seed actor forward
+pass by a batched one. The seeds advance in lockstep, one env step each, then one stacked
+update. A method whose acting rule reads the critic (LEA-V, LEA-P, IBRL) or whose learner has
+state of its own (JSRL's curriculum) acts with each seed's own learner, into which the stack
+writes the seed's networks after every update.
 
 Checkpoints are each seed's own, in the single-run format, written at the seed's episode
 ends (a single run's state is reproducible only between episodes). Seeds end episodes at
@@ -25,9 +29,9 @@ from advice_gym.advisors.base import Advisor
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint
 from advice_gym.algorithms.common.config import TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.methods import METHODS, Method, resolve, student_act
+from advice_gym.algorithms.composed import ComposedPolicy
+from advice_gym.algorithms.methods import Method, resolve, student_act
 from advice_gym.algorithms.stacked import StackedTD3
-from advice_gym.algorithms.td3 import TD3
 from advice_gym.algorithms.trainer import (
     Trainer,
     TrainResult,
@@ -44,26 +48,22 @@ def stackable(config: TrainConfig) -> str | None:
 
     Examples:
         >>> from advice_gym.algorithms import load_config
-        >>> stackable(load_config(overrides={"advice.method": "none"})) is None
+        >>> stackable(load_config(overrides={"advice.method": "lea-v"})) is None
         True
-        >>> stackable(load_config(overrides={"advice.method": "lea-v"}))
-        "method 'lea-v' acts through a GuidedEnv; only 'none' and 'finetune' can be stacked"
+        >>> stackable(load_config(overrides={"advice.method": "rpl"}))
+        "method 'rpl' composes its policy from the advice; it cannot be stacked"
     """
     method = resolve(config.advice)
-    plain = [m.name for m in METHODS.values() if _plain(m)]
-    if not _plain(method):
-        how = "acts through a GuidedEnv" if method.guided else "is not a plain DDPG/TD3"
-        return f"method {method.name!r} {how}; only {' and '.join(map(repr, plain))} can be stacked"
+    if issubclass(method.learner, ComposedPolicy):
+        return f"method {method.name!r} composes its policy from the advice; it cannot be stacked"
     if config.max_episodes is not None:
         return "max_episodes ends seeds at different steps; stacked seeds run in lockstep"
-    agent = config.agent
-    if agent.target_critics is not None or agent.critic_layer_norm or agent.actor_q != "first":
-        return "the stacked update has no critic ensemble options (target_critics, LayerNorm)"
     return None
 
 
-def _plain(method: Method) -> bool:
-    return method.learner is TD3 and method.act is student_act and not method.guided
+def _acts_without_advice(method: Method) -> bool:
+    """The method acts with the student's noisy action alone: the stack computes it."""
+    return method.act is student_act and not method.guided
 
 
 class _Seed(Trainer):
@@ -75,16 +75,24 @@ class _Seed(Trainer):
     generator: torch.Generator | None = None
     _synced_at = -1
 
+    _weights_at = -1
+
     def _policy_action(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         if self.stack is None or self.mean_action is None:
             return super()._policy_action(obs, info)
         return self.agent.explore(self.mean_action, self.rng)
 
+    def sync_weights(self) -> None:
+        """Copy this seed's networks out of the stack into ``self.agent`` (once per update)."""
+        if self.stack is not None and self._weights_at != self.stack.updates:
+            self.stack.copy_weights_into(self.index, self.agent)
+            self._weights_at = self.stack.updates
+
     def sync(self) -> None:
-        """Copy this seed's part of the stack into ``self.agent`` (once per update)."""
+        """Copy this seed's part of the stack, optimiser states too, into ``self.agent``."""
         if self.stack is not None and self._synced_at != self.stack.updates:
             self.stack.copy_into(self.index, self.agent)
-            self._synced_at = self.stack.updates
+            self._synced_at = self._weights_at = self.stack.updates
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         self.sync()
@@ -186,7 +194,8 @@ class StackedTrainer:
         generators = [s.generator or _torch_stream() for s in seeds]
         stack = StackedTD3([s.agent for s in seeds], generators)
         for seed in seeds:
-            seed.stack, seed._synced_at = stack, stack.updates
+            seed.stack, seed._synced_at, seed._weights_at = stack, stack.updates, stack.updates
+        batched_acting = _acts_without_advice(seeds[0].method)
         loggers = [
             MetricsLogger(s.out_dir, s.rows, tensorboard=c.tensorboard, purge_step=s.step or None)
             for s, c in zip(seeds, self.configs, strict=True)
@@ -199,10 +208,13 @@ class StackedTrainer:
                 seed._sitting_start = seed._rate_since
             lead = seeds[0]
             while not lead._finished():
-                if lead.step >= agent_cfg.warmup_steps:
+                if batched_acting and lead.step >= agent_cfg.warmup_steps:
                     means = stack.mean_actions(np.stack([obs for obs, _ in observations]))
                     for seed, mean in zip(seeds, means, strict=True):
                         seed.mean_action = mean
+                elif not batched_acting:
+                    for seed in seeds:
+                        seed.sync_weights()  # its acting rule reads its own networks
                 transitions = [
                     s._transition(obs, info, s._choose(obs, info))
                     for s, (obs, info) in zip(seeds, observations, strict=True)

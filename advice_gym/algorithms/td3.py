@@ -5,6 +5,11 @@ update: critic regression on ``r + gamma (1 - terminated) V'(s')``, then (every
 ``policy_delay`` updates) the actor ascending ``Q(s, mu(s))`` and Polyak averaging of the
 targets. `advice_gym.algorithms.lea` overrides two hooks of the update:
 `TD3.next_state_value` (LEA-V) and `TD3.actor_loss` (LEA-P).
+
+The update is written once for one seed or many: every tensor of it may carry a leading seed
+axis. A learner's own networks take batches ``(B, ...)``; a learner whose networks are the
+stacked ones of ``S`` seeds (`advice_gym.algorithms.stacked`) runs the same code on batches
+``(S, B, ...)``, each seed's random draws from its own stream (`TD3.streams`).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AgentConfig
 from advice_gym.algorithms.common.networks import Actor, Critic
+from advice_gym.algorithms.common.stacked_networks import StackedActor, StackedCritic
 
 __all__ = [
     "TD3",
@@ -30,6 +36,7 @@ __all__ = [
     "numpy_forward",
     "polyak",
     "smoothed_action",
+    "soft_choice",
 ]
 
 NumpyLayers = list[tuple[NDArray[np.float32], NDArray[np.float32]]]
@@ -65,6 +72,22 @@ def make_optimizer(params: Any, config: AgentConfig, lr: float) -> torch.optim.O
         return torch.optim.Adam(params, lr=lr, fused=True)
     except (RuntimeError, TypeError):  # pragma: no cover - older torch on this device
         return torch.optim.Adam(params, lr=lr, foreach=True)
+
+
+def soft_choice(
+    values: torch.Tensor, beta: float, generator: torch.Generator | None = None
+) -> torch.Tensor:
+    """Row-wise indices drawn from ``softmax(beta * values)``; ``-inf`` values are never drawn.
+
+    Examples:
+        >>> values = torch.tensor([[0.0, 1.0, -torch.inf]])
+        >>> [round(p, 3) for p in torch.softmax(1.0 * values, dim=1)[0].tolist()]
+        [0.269, 0.731, 0.0]
+        >>> int(soft_choice(values, 1.0)[0]) in (0, 1)
+        True
+    """
+    probabilities = torch.softmax(beta * values, dim=1)
+    return torch.multinomial(probabilities, 1, generator=generator)[:, 0]
 
 
 class TrainingDivergedError(RuntimeError):
@@ -157,6 +180,8 @@ class TD3:
         self._low_t = torch.as_tensor(self.low, device=self.device)
         self._high_t = torch.as_tensor(self.high, device=self.device)
         self._numpy_views: dict[int, tuple[int, NumpyLayers]] = {}
+        self.streams: list[torch.Generator] | None = None
+        """Per-seed torch generators of a stacked learner; ``None``: torch's global stream."""
 
     def make_actor(self, obs_size: int, action_space: spaces.Box) -> torch.nn.Module:
         """The policy network (a hook: baselines that compose advice override it)."""
@@ -245,29 +270,44 @@ class TD3:
         the minimum over the critics, or over the update's random subset of them).
         """
         critic = cast(Critic, self.critic if which == "online" else self.critic_target)
-        batch, m, _ = candidates.shape
-        repeated = obs[:, None, :].expand(batch, m, obs.shape[-1]).reshape(batch * m, -1)
-        flat = candidates.reshape(batch * m, -1)
+        *seeds, batch, m, _ = candidates.shape
+        repeated = obs[..., None, :].expand(*seeds, batch, m, obs.shape[-1])
+        repeated = repeated.reshape(*seeds, batch * m, -1)
+        flat = candidates.reshape(*seeds, batch * m, -1)
         if twin_min:
             chosen = critic.values(repeated, flat, self._members).min(dim=0).values
         else:
             chosen = critic.values(repeated, flat, [0])[0]
-        return chosen.reshape(batch, m)
-
-    def pessimistic(self, values: torch.Tensor) -> torch.Tensor:
-        """The minimum over the members of ``values (n_critics, ...)`` drawn for this update
-        (all of them unless ``target_critics`` is set)."""
-        if len(self._members) == len(values):
-            return values.min(dim=0).values
-        return values[list(self._members)].min(dim=0).values
+        return chosen.reshape(*seeds, batch, m)
 
     def draw_target_members(self) -> None:
         """Draw the members whose minimum makes this update's target (``target_critics`` of
         them, without replacement, from torch's stream), as IBRL does at each update."""
-        m = self.config.target_critics
-        if m is not None and m < self.config.n_critics:
-            drawn = torch.randperm(self.config.n_critics)[:m]
-            self._members = sorted(int(i) for i in drawn)
+        m, n = self.config.target_critics, self.config.n_critics
+        if m is None or m >= n:
+            return
+        if self.streams is None:
+            self._members = sorted(int(i) for i in torch.randperm(n)[:m])
+        else:  # a list per seed, each from its own stream
+            draws = [torch.randperm(n, generator=g)[:m] for g in self.streams]
+            self._members = [sorted(int(i) for i in drawn) for drawn in draws]  # type: ignore[misc]
+
+    def standard_normal(self, like: torch.Tensor) -> torch.Tensor:
+        """Standard normal noise of ``like``'s shape: from torch's stream, or each seed's
+        slice from its own (`streams`)."""
+        if self.streams is None:
+            return torch.randn_like(like)
+        return torch.stack(
+            [torch.randn(like.shape[1:], generator=g, device=like.device) for g in self.streams]
+        )
+
+    def draw_index(self, values: torch.Tensor, beta: float) -> torch.Tensor:
+        """Indices drawn row by row from ``softmax(beta * values)`` over the last axis
+        (`soft_choice`), each seed's from its own stream."""
+        if self.streams is None:
+            return soft_choice(values, beta)
+        draws = [soft_choice(v, beta, g) for v, g in zip(values, self.streams, strict=True)]
+        return torch.stack(draws)
 
     # ------------------------------------------------------------------ learning hooks
     def target_action(self, next_obs: torch.Tensor) -> torch.Tensor:
@@ -277,7 +317,7 @@ class TD3:
     def smoothed(self, next_action: torch.Tensor) -> torch.Tensor:
         """TD3's target smoothing: clipped Gaussian noise added, then clipped to the bounds."""
         if self.config.target_policy_noise > 0:
-            noise = torch.randn_like(next_action)
+            noise = self.standard_normal(next_action)
             return smoothed_action(
                 next_action, noise, self.config, self._scale, self._low_t, self._high_t
             )
@@ -292,12 +332,16 @@ class TD3:
     def policy_value(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """What the actor ascends: ``Q_1(s, a)``, or the minimum over the members when
         ``actor_q`` is ``"min"``."""
-        values = self.critic(obs, action)
-        return values.min(dim=0).values if self.config.actor_q == "min" else values[0]
+        if self.config.actor_q == "min":
+            return self.critic(obs, action).min(dim=0).values
+        return self.critic(obs, action, [0])[0]
 
-    def actor_loss(self, batch: Batch, obs: torch.Tensor) -> tuple[torch.Tensor, dict[str, float]]:
-        """DDPG's policy loss ``-Q_1(s, mu(s))`` (eq. 1), averaged over the batch."""
-        return -self.policy_value(obs, self.actor(obs)).mean(), {}
+    def actor_loss(
+        self, batch: Batch, obs: torch.Tensor
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """DDPG's policy loss ``-Q_1(s, mu(s))`` (eq. 1), averaged over the batch (of each
+        seed), and what to log beside it."""
+        return -self.policy_value(obs, self.actor(obs)).mean(dim=-1), {}
 
     def after_evaluation(self, student_return: float) -> dict[str, float]:
         """Called after each evaluation of the student with its mean return; what it returns
@@ -314,6 +358,13 @@ class TD3:
     # ------------------------------------------------------------------ one update
     def update(self, batch: Batch) -> dict[str, float]:
         """One gradient step on the critic, and on the actor every ``policy_delay`` steps."""
+        metrics = {name: float(value) for name, value in self.update_seeds(batch).items()}
+        check_finite(metrics, self.updates)
+        return metrics
+
+    def update_seeds(self, batch: Batch) -> dict[str, torch.Tensor]:
+        """`update` on a batch with an optional leading seed axis; the logged values, one
+        per seed (0-d for a learner of one seed, ``(S,)`` for a stack), unchecked."""
         obs, actions = self.tensor(batch.obs), self.tensor(batch.actions)
         rewards, terminated = self.tensor(batch.rewards), self.tensor(batch.terminated)
         next_obs = self.tensor(batch.next_obs)
@@ -323,15 +374,12 @@ class TD3:
                 batch, next_obs
             )
         q = self.critic(obs, actions)
-        critic_loss = ((q - target[None]) ** 2).mean(dim=1).sum()
+        critic_loss = ((q - target[None]) ** 2).mean(dim=-1).sum(dim=0)
         self.critic_optimizer.zero_grad(set_to_none=True)
-        critic_loss.backward()
+        critic_loss.sum().backward()
         self._clip_gradients("critic")
         self.critic_optimizer.step()
-        metrics = {
-            "critic_loss": float(critic_loss.detach()),
-            "q_mean": float(q[0].detach().mean()),
-        }
+        logged = {"critic_loss": critic_loss.detach(), "q_mean": q[0].detach().mean(dim=-1)}
 
         self.updates += 1
         if self.updates % self.config.policy_delay == 0:
@@ -339,21 +387,26 @@ class TD3:
             try:
                 actor_loss, extra = self.actor_loss(batch, obs)
                 self.actor_optimizer.zero_grad(set_to_none=True)
-                actor_loss.backward()
+                actor_loss.sum().backward()
             finally:
                 self._critic_requires_grad(True)
             self._clip_gradients("actor")
             self.actor_optimizer.step()
-            metrics["actor_loss"] = float(actor_loss.detach())
-            metrics.update(extra)
+            logged["actor_loss"] = actor_loss.detach()
+            logged.update({name: value.detach() for name, value in extra.items()})
             self._polyak("actor")
             self._polyak("critic")
-        check_finite(metrics, self.updates)
-        return metrics
+        return logged
 
     def _clip_gradients(self, name: str) -> None:
-        if self.config.max_grad_norm is not None:
-            torch.nn.utils.clip_grad_norm_(self._params[name], self.config.max_grad_norm)
+        max_norm = self.config.max_grad_norm
+        if max_norm is None:
+            return
+        net = getattr(self, name)
+        if isinstance(net, StackedActor | StackedCritic):
+            net.clip_gradients(max_norm)  # each seed's norm on its own
+        else:
+            torch.nn.utils.clip_grad_norm_(self._params[name], max_norm)
 
     def _critic_requires_grad(self, flag: bool) -> None:
         for param in self._params["critic"]:
