@@ -231,6 +231,10 @@ def test_a_stack_of_lea_v_seeds_resumes_exactly(tmp_path):
     ).run()
     for seed in (0, 1):
         assert continued[seed].steps == whole[seed].steps == 1200
+        # each seed's folder is a single run's: its done record, its configuration
+        assert (tmp_path / f"parts{seed}" / "config.yaml").exists()
+        single = Trainer(_pendulum(tmp_path, seed, "parts", 1200, **extra), advisors).run()
+        assert single.already_complete and single.final_return == continued[seed].final_return
         parts = list(csv.DictReader((tmp_path / f"parts{seed}" / "metrics.csv").open()))
         once = list(csv.DictReader((tmp_path / f"whole{seed}" / "metrics.csv").open()))
         assert [r["step"] for r in parts] == [r["step"] for r in once] == ["400", "800", "1200"]

@@ -1,11 +1,12 @@
 """Several seeds of one run trained in one process, their learners stacked (`StackedTD3`).
 
 Each seed is a `Trainer` of its own, with its env (a `GuidedEnv` for the methods that take
-advice), evaluation env, replay buffer, random generators, run folder and metrics, exactly as
-a separate run would have them; the stack replaces the per-seed update by one stacked update
-of the method's learner, and for methods that act without advice the per-seed actor forward
-pass by a batched one. The seeds advance in lockstep, one env step each, then one stacked
-update. A method whose acting rule reads the critic (LEA-V, LEA-P, IBRL) or whose learner has
+advice), evaluation env, replay buffer, random generators, run folder, metrics and done
+record, exactly as a separate run would have them. They train in the one training loop of
+`advice_gym.algorithms.trainer.train_in_lockstep`, the loop of a single run too: one env step
+each, then one update. The stack replaces the per-seed update by one stacked update of the
+method's learner, and for methods that act without advice the per-seed actor forward pass by
+a batched one. A method whose acting rule reads the critic (LEA-V, LEA-P, IBRL) or whose learner has
 state of its own (JSRL's curriculum) acts with each seed's own learner, into which the stack
 writes the seed's networks after every update.
 
@@ -17,16 +18,17 @@ seed alone, as a `Trainer` would, from its last checkpoint.
 
 from __future__ import annotations
 
+import ctypes
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
 import torch
 
 from advice_gym.advisors.base import Advisor
-from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint
 from advice_gym.algorithms.common.config import TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
 from advice_gym.algorithms.composed import ComposedPolicy
@@ -35,12 +37,12 @@ from advice_gym.algorithms.stacked import StackedTD3
 from advice_gym.algorithms.trainer import (
     Trainer,
     TrainResult,
-    _NoProgress,
-    _progress,
+    Updates,
     run_defining,
+    train_in_lockstep,
 )
 
-__all__ = ["StackedTrainer", "stackable"]
+__all__ = ["StackedTrainer", "retain_freed_memory", "stackable"]
 
 
 def stackable(config: TrainConfig) -> str | None:
@@ -102,12 +104,43 @@ class _Seed(Trainer):
         self.sync()
         return super()._save_student(path, measured=measured)
 
-    def _save_checkpoint(self) -> None:
+    def _state(self, *, with_buffer: bool = True) -> dict[str, Any]:
         self.sync()
-        state = self._state()
+        state = super()._state(with_buffer=with_buffer)
         if self.stack is not None and self.generator is not None:
             state["torch_rng"] = self.generator.get_state()  # this seed's stream, not torch's
-        save_checkpoint(self.checkpoint_path, state)
+        return state
+
+    def _restore(self, state: dict[str, Any]) -> None:
+        super()._restore(state)
+        self.generator = _torch_stream()  # the restored stream, as a single run would go on
+
+
+class _StackUpdates(Updates):
+    """The seeds act and learn through one `StackedTD3`."""
+
+    def __init__(self, stack: StackedTD3, batched_acting: bool) -> None:
+        self.stack, self.batched_acting = stack, batched_acting
+
+    def before_acting(self, seeds: Sequence[Trainer], observations: Sequence[Any]) -> None:
+        """The students' mean actions in one call, or each seed's networks written into its
+        own learner for its acting rule."""
+        lead = cast(_Seed, seeds[0])
+        if self.batched_acting:
+            if lead.step >= lead.config.agent.warmup_steps:
+                means = self.stack.mean_actions(np.stack([obs for obs, _ in observations]))
+                for seed, mean in zip(seeds, means, strict=True):
+                    cast(_Seed, seed).mean_action = mean
+        else:
+            for seed in seeds:
+                cast(_Seed, seed).sync_weights()  # its acting rule reads its own networks
+
+    def update(self, seeds: Sequence[Trainer]) -> None:
+        """One stacked update."""
+        size = seeds[0].config.agent.batch_size
+        batches = [s.buffer.sample(size, s.rng) for s in seeds]
+        for seed, metrics in zip(seeds, self.stack.update(batches), strict=True):
+            seed.metrics = metrics
 
 
 class StackedTrainer:
@@ -168,76 +201,58 @@ class StackedTrainer:
         """Train every seed for ``total_steps``; the seeds' results, in order.
 
         With ``resume``, seeds with a checkpoint continue from it: in lockstep when they all
-        stopped at the same step, otherwise each alone.
+        stopped at the same step, otherwise each alone. Finished seeds are left as they are.
         """
-        cfg = self.configs[0]
-        torch.set_num_threads(cfg.threads)
-        for seed in self.seeds:
-            seed.out_dir.mkdir(parents=True, exist_ok=True)
-            if resume and seed.checkpoint_path.exists():
-                seed._restore(load_checkpoint(seed.checkpoint_path))
-                seed.generator = _torch_stream()
-        if len({seed.step for seed in self.seeds}) > 1:
-            return [self._run_alone(seed) for seed in self.seeds]
-        return self._run_stacked()
+        torch.set_num_threads(self.configs[0].threads)
+        retain_freed_memory()
+        results: dict[int, TrainResult] = {}
+        for index, seed in enumerate(self.seeds):
+            complete = seed.prepare(resume=resume)
+            if complete is not None:
+                results[index] = complete
+        pending = [(i, s) for i, s in enumerate(self.seeds) if i not in results]
+        if len({seed.step for _, seed in pending}) > 1:
+            for index, seed in pending:  # each alone, its torch stream restored too
+                if seed.generator is not None:
+                    torch.set_rng_state(seed.generator.get_state())
+                results[index] = train_in_lockstep([seed])[0]
+        elif pending:
+            for index, result in zip(
+                [i for i, _ in pending], self._run_stacked([s for _, s in pending]), strict=True
+            ):
+                results[index] = result
+        return [results[i] for i in range(len(self.seeds))]
 
     @staticmethod
-    def _run_alone(seed: _Seed) -> TrainResult:
-        """Continue one restored seed as a single run (its torch stream restored too)."""
-        if seed.generator is not None:
-            torch.set_rng_state(seed.generator.get_state())
-        return seed.run(resume=False)  # restored in `run`
-
-    def _run_stacked(self) -> list[TrainResult]:
-        cfg, agent_cfg = self.configs[0], self.configs[0].agent
-        seeds = self.seeds
+    def _run_stacked(seeds: Sequence[_Seed]) -> list[TrainResult]:
         generators = [s.generator or _torch_stream() for s in seeds]
         stack = StackedTD3([s.agent for s in seeds], generators)
-        for seed in seeds:
-            seed.stack, seed._synced_at, seed._weights_at = stack, stack.updates, stack.updates
-        batched_acting = _acts_without_advice(seeds[0].method)
-        loggers = [
-            MetricsLogger(s.out_dir, s.rows, tensorboard=c.tensorboard, purge_step=s.step or None)
-            for s, c in zip(seeds, self.configs, strict=True)
-        ]
-        bar = _progress(cfg.total_steps, seeds[0].step, enabled=cfg.progress)
-        quiet = [_NoProgress(s.step) for s in seeds]
-        try:
-            observations = [s._start() for s in seeds]
-            for seed in seeds:
-                seed._sitting_start = seed._rate_since
-            lead = seeds[0]
-            while not lead._finished():
-                if batched_acting and lead.step >= agent_cfg.warmup_steps:
-                    means = stack.mean_actions(np.stack([obs for obs, _ in observations]))
-                    for seed, mean in zip(seeds, means, strict=True):
-                        seed.mean_action = mean
-                elif not batched_acting:
-                    for seed in seeds:
-                        seed.sync_weights()  # its acting rule reads its own networks
-                transitions = [
-                    s._transition(obs, info, s._choose(obs, info))
-                    for s, (obs, info) in zip(seeds, observations, strict=True)
-                ]
-                if lead._update_due():
-                    for _ in range(agent_cfg.gradient_steps):
-                        batches = [s.buffer.sample(agent_cfg.batch_size, s.rng) for s in seeds]
-                        for seed, metrics in zip(seeds, stack.update(batches), strict=True):
-                            seed.metrics = metrics
-                observations = [
-                    s._after_step(t, logger, q)
-                    for s, t, logger, q in zip(seeds, transitions, loggers, quiet, strict=True)
-                ]
-                if lead.step % 100 == 0 or lead.step == cfg.total_steps:
-                    bar.update(lead.step - bar.n)
-                    bar.set_postfix(seeds=len(seeds), eval=f"{lead.last_return:.1f}")
-            for seed in seeds:
-                seed._save_checkpoint()
-        finally:
-            bar.close()
-            for logger in loggers:
-                logger.close()
-        return [seed._result() for seed in seeds]
+        for index, seed in enumerate(seeds):
+            seed.index, seed.stack = index, stack
+            seed._synced_at = seed._weights_at = stack.updates
+        updates = _StackUpdates(stack, _acts_without_advice(seeds[0].method))
+        return train_in_lockstep(seeds, updates)
+
+
+def retain_freed_memory() -> None:
+    """Ask glibc's allocator to keep freed memory for reuse (Linux; elsewhere a no-op).
+
+    A stack's activations are megabytes each (10 critics x 1,280 candidate rows x 256 for
+    LEA-V with 5 seeds). By default glibc hands blocks that large back to the system when they
+    are freed and maps fresh pages for the next update, whose first touch faults; kept, they
+    are reused warm. It changes no number, only where memory comes from, for the whole process:
+    the stacked trainer calls it, as a training process of its own.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:  # pragma: no cover - another C library
+        return
+    m_trim_threshold, m_top_pad, m_mmap_threshold = -1, -2, -3
+    libc.mallopt(m_mmap_threshold, 32 << 20)  # the largest value glibc accepts
+    libc.mallopt(m_trim_threshold, 1 << 30)
+    libc.mallopt(m_top_pad, 64 << 20)
 
 
 def _torch_stream() -> torch.Generator:

@@ -48,6 +48,7 @@ __all__ = [
     "config_differences",
     "evaluate",
     "run_defining",
+    "train_in_lockstep",
 ]
 
 
@@ -338,9 +339,23 @@ class Trainer:
             ConfigMismatchError: ``out_dir`` holds a run of another configuration.
             TrainingInterrupted: Ctrl-C; its message says what the folder kept.
         """
+        torch.set_num_threads(self.config.threads)
+        complete = self.prepare(resume=resume, announce=announce)
+        if complete is not None:
+            return complete
+        return train_in_lockstep([self], stop_after_steps=stop_after_steps)[0]
+
+    def prepare(
+        self, *, resume: bool = True, announce: Callable[[str], None] | None = None
+    ) -> TrainResult | None:
+        """Before training: the run folder made, a checkpoint restored (with ``resume``) and
+        ``config.yaml`` written; the finished run's result when there is nothing to train.
+
+        Raises:
+            ConfigMismatchError: ``out_dir`` holds a run of another configuration.
+        """
         cfg = self.config
         say = announce or (lambda line: None)
-        torch.set_num_threads(cfg.threads)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         done = self._done_record() if resume else None
         if done is not None and int(done["total_steps"]) > cfg.total_steps:
@@ -365,22 +380,7 @@ class Trainer:
             say(f"{self.out_dir}: starting")
         (self.out_dir / DONE_FILE).unlink(missing_ok=True)
         self._write_config()
-        logger = MetricsLogger(
-            self.out_dir, self.rows, tensorboard=cfg.tensorboard, purge_step=self.step or None
-        )
-        progress = _progress(cfg.total_steps, self.step, enabled=cfg.progress)
-        self._sitting_start = time.perf_counter()
-        try:
-            finished = self._loop(logger, progress, stop_after_steps)
-        except KeyboardInterrupt:
-            raise TrainingInterrupted(self._what_was_kept()) from None
-        finally:
-            progress.close()
-            logger.close()
-        result = self._result()
-        if finished:
-            self._write_done(result)
-        return result
+        return None
 
     def _write_config(self) -> None:
         """``config.yaml``: the resolved configuration, beside the metrics."""
@@ -433,23 +433,6 @@ class Trainer:
         """Wall seconds spent training this run, over all its sittings."""
         return self.elapsed_before + time.perf_counter() - self._sitting_start
 
-    def _loop(self, logger: MetricsLogger, progress: Any, stop_after: int | None) -> bool:
-        """Step and learn to the end (``True``), or to ``stop_after`` steps (``False``)."""
-        agent_cfg = self.config.agent
-        obs, info = self._start()
-        while not self._finished():
-            if stop_after is not None and self.step >= stop_after:
-                return False
-            transition = self._transition(obs, info, self._choose(obs, info))
-            if self._update_due():
-                for _ in range(agent_cfg.gradient_steps):
-                    self.metrics = self.agent.update(
-                        self.buffer.sample(agent_cfg.batch_size, self.rng)
-                    )
-            obs, info = self._after_step(transition, logger, progress)
-        self._save_final_checkpoint()
-        return True
-
     def _start(self) -> tuple[Any, dict[str, Any]]:
         """Reset the env for the current episode, and the clock of the steps/s column."""
         self._rate_since, self._rate_step = time.perf_counter(), self.step
@@ -498,7 +481,7 @@ class Trainer:
         )
 
     def _after_step(
-        self, transition: _Transition, logger: MetricsLogger, progress: Any
+        self, transition: _Transition, logger: MetricsLogger
     ) -> tuple[Any, dict[str, Any]]:
         """Snapshots, evaluations, the end of an episode and checkpoints; the next obs."""
         cfg = self.config
@@ -522,9 +505,6 @@ class Trainer:
                 self._save_checkpoint()
             self._remember_boundary()
             obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
-        if self.step % 100 == 0 or self.step == cfg.total_steps:
-            progress.update(self.step - progress.n)
-            progress.set_postfix(eval=f"{self.last_return:.1f}")
         return obs, info
 
     def _save_checkpoint(self) -> None:
@@ -686,6 +666,92 @@ class Trainer:
             train_seconds=seconds,
             already_complete=already_complete,
         )
+
+
+class Updates:
+    """How the seeds of `train_in_lockstep` act and learn: each seed's learner on its own
+    (this class), or a stack of them (`advice_gym.algorithms.stacked_trainer`)."""
+
+    def before_acting(self, seeds: Sequence[Trainer], observations: Sequence[Any]) -> None:
+        """Called before the seeds choose their actions for ``observations``."""
+
+    def update(self, seeds: Sequence[Trainer]) -> None:
+        """One gradient step of every seed, on a batch from its own buffer."""
+        for seed in seeds:
+            agent_cfg = seed.config.agent
+            seed.metrics = seed.agent.update(seed.buffer.sample(agent_cfg.batch_size, seed.rng))
+
+
+def train_in_lockstep(
+    seeds: Sequence[Trainer],
+    updates: Updates | None = None,
+    *,
+    stop_after_steps: int | None = None,
+) -> list[TrainResult]:
+    """The training loop, for one run or several in lockstep: every seed takes one env step,
+    then (when due) every seed learns, then each logs, evaluates and checkpoints as its own
+    run. The seeds are `Trainer.prepare`'d and at the same step.
+
+    Args:
+        seeds: the runs.
+        updates: how they learn (default: each with its own learner).
+        stop_after_steps: stop early after this many steps *without* a checkpoint, as a
+            crash would (for tests of resuming).
+
+    Returns:
+        The seeds' results; a run that reached its ``total_steps`` has its done record.
+
+    Raises:
+        TrainingInterrupted: Ctrl-C; its message says what the (first) run folder kept.
+    """
+    updates = updates or Updates()
+    lead, cfg = seeds[0], seeds[0].config
+    loggers = [
+        MetricsLogger(
+            s.out_dir, s.rows, tensorboard=s.config.tensorboard, purge_step=s.step or None
+        )
+        for s in seeds
+    ]
+    bar = _progress(cfg.total_steps, lead.step, enabled=cfg.progress)
+    for seed in seeds:
+        seed._sitting_start = time.perf_counter()
+    finished = False
+    try:
+        observations = [s._start() for s in seeds]
+        while not lead._finished():
+            if stop_after_steps is not None and lead.step >= stop_after_steps:
+                break
+            updates.before_acting(seeds, observations)
+            transitions = [
+                s._transition(obs, info, s._choose(obs, info))
+                for s, (obs, info) in zip(seeds, observations, strict=True)
+            ]
+            if lead._update_due():
+                for _ in range(cfg.agent.gradient_steps):
+                    updates.update(seeds)
+            observations = [
+                s._after_step(t, logger)
+                for s, t, logger in zip(seeds, transitions, loggers, strict=True)
+            ]
+            if lead.step % 100 == 0 or lead.step == cfg.total_steps:
+                bar.update(lead.step - bar.n)
+                shown = {"seeds": len(seeds)} if len(seeds) > 1 else {}
+                bar.set_postfix(**shown, eval=f"{lead.last_return:.1f}")
+        else:
+            for seed in seeds:
+                seed._save_final_checkpoint()
+            finished = True
+    except KeyboardInterrupt:
+        raise TrainingInterrupted(lead._what_was_kept()) from None
+    finally:
+        bar.close()
+        for logger in loggers:
+            logger.close()
+    results = [seed._result() for seed in seeds]
+    if finished:
+        for seed, result in zip(seeds, results, strict=True):
+            seed._write_done(result)
+    return results
 
 
 def _rate(steps: int, since: float) -> float:

@@ -120,7 +120,7 @@ class StackedMLP(nn.Module):
                 if self.norm_weights:
                     x = functional.layer_norm(x, x.shape[-1:], eps=self.eps)
                     x = torch.addcmul(pick(self.norm_biases[i]), x, pick(self.norm_weights[i]))
-                x = torch.relu(x)
+                x = torch.relu_(x)  # in place, as the single networks' ReLU
         return torch.tanh(x) if self.output_tanh else x
 
     def ordered(self) -> list[nn.Parameter]:
@@ -230,7 +230,7 @@ class StackedCritic(nn.Module):
         """``(n, S, B)`` values (of the listed ``members`` only, in their order; a list per
         seed when the seeds' members differ)."""
         x = torch.cat([obs, action], dim=-1)
-        if members is None:
+        if members is None or list(members) == list(range(self.n)):  # every member, in order
             out = self.net(x.repeat(self.n, 1, 1))
             return out.view(self.n, self.seeds, -1)
         count, groups = self._groups(members)
