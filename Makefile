@@ -46,6 +46,7 @@ bench: $(VENV)/.installed
 	$(PY) benchmarks/guided_env_overhead.py
 	$(PY) benchmarks/vector_overhead.py
 	$(PY) benchmarks/stacked_seeds.py
+	$(PY) benchmarks/targets.py
 
 clean:
 	rm -rf $(VENV) site .pytest_cache

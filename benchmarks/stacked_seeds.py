@@ -47,7 +47,8 @@ from advice_gym.zoo import load_zoo
 def _ours_seconds(
     method: str, algorithm: str, seeds: int, total: int, warmup: int, stacked: bool
 ) -> float:
-    advisors = load_zoo("td3-Hopper*") if method_named(method).uses_advisors else []
+    entry = method_named(method)
+    advisors = load_zoo("td3-Hopper*")[: entry.max_advisors] if entry.uses_advisors else []
     with tempfile.TemporaryDirectory() as root:
         configs = [
             hopper_config(method, total, warmup, f"{root}/seed{seed}", seed, algorithm)

@@ -197,3 +197,22 @@ def test_the_stacked_seeds_benchmark_prints_its_table():
     ]
     assert float(rows[0].split("|")[3]) == 1.0  # the ratios are to SB3's row
     assert all(float(row.split("|")[2]) > 0 for row in rows)
+
+
+def test_the_targets_benchmark_judges_each_target():
+    script = SCRIPT.parent / "targets.py"
+    command = [sys.executable, str(script), "--steps", "5", "--warmup", "300", "--updates", "3"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+    tables = [line for line in done.stdout.splitlines() if line.startswith("| ")]
+    targets = [
+        row.split("|")[1:-1]
+        for row in tables
+        if row.split("|")[1].strip()[:2] in {"1.", "2.", "3.", "4."}
+    ]
+    assert [t[0].strip()[:2] for t in targets] == ["1.", "1.", "2.", "2.", "3.", "4."]
+    verdicts = [t[3].strip() for t in targets]
+    assert all(v in {"met", "not met"} for v in verdicts[:4])
+    assert verdicts[4].endswith("x fewer") and verdicts[5] == "not rerun"
+    before, after = (float(x) for x in targets[4][2].split("->"))
+    assert before > 0 and after > 0  # CPU-hours of the modern grids, from their specs

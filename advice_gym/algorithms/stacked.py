@@ -107,9 +107,6 @@ class StackedTD3:
         learner._members = list(first._members)
         for s, agent in enumerate(agents):
             self._load_optimizer_states(s, agent)
-        # per (seed, agent): the agent (kept alive, so that its id stays its own), its
-        # parameters and the views of the stack they copy
-        self._views: dict[tuple[int, int], tuple[TD3, list[torch.Tensor], list[torch.Tensor]]] = {}
 
     @property
     def updates(self) -> int:
@@ -151,25 +148,29 @@ class StackedTD3:
         return list(cast(Sequence[int], chosen))
 
     @torch.no_grad()
-    def copy_weights_into(self, seed: int, agent: TD3) -> None:
-        """Write seed ``seed``'s networks, targets and latest target members into ``agent``
-        (a learner of the same configuration): what acting and evaluating need."""
-        key = (seed, id(agent))
-        if key not in self._views:  # the agent's parameters and their slices of the stack
-            pairs = list(self._pairs(seed, agent))
-            singles = [single for _, _, _, single in pairs]
-            views = [unstacked(stacked, group, single) for _, stacked, group, single in pairs]
-            self._views[key] = (agent, singles, views)
-        _, singles, views = self._views[key]
-        torch._foreach_copy_(singles, views)
+    def share_weights(self, seed: int, agent: TD3) -> None:
+        """Make ``agent``'s networks and targets (a learner of the same configuration) views
+        of seed ``seed``'s part of the stack: from now on it acts and evaluates with the
+        seed's current weights, with nothing copied. Its optimisers keep their own states
+        (`copy_into` writes the seed's); a checkpoint of it should clone its tensors, which
+        share the whole stack's memory."""
+        for _, stacked, group, single in self._pairs(seed, agent):
+            single.data = unstacked(stacked, group, single)
+        agent._numpy_views.clear()
+        self.copy_counters_into(seed, agent)
+
+    def copy_counters_into(self, seed: int, agent: TD3) -> None:
+        """The update count and seed ``seed``'s latest target members (IBRL draws them)."""
         agent._members = self.members(seed)
         agent.updates = self.updates
 
     @torch.no_grad()
     def copy_into(self, seed: int, agent: TD3) -> None:
-        """`copy_weights_into`, and the optimiser states: ``agent`` then continues as the
-        seed."""
-        self.copy_weights_into(seed, agent)
+        """Write seed ``seed``'s networks, targets, counters and optimiser states into
+        ``agent`` (a learner of the same configuration): it then continues as the seed."""
+        for _, stacked, group, single in self._pairs(seed, agent):
+            single.copy_(unstacked(stacked, group, single))
+        self.copy_counters_into(seed, agent)
         for name, stacked, group, single in self._pairs(seed, agent, ("actor", "critic")):
             state = getattr(self.learner, f"{name}_optimizer").state.get(stacked)
             if state:

@@ -84,14 +84,15 @@ class _Seed(Trainer):
             return super()._policy_action(obs, info)
         return self.agent.explore(self.mean_action, self.rng)
 
-    def sync_weights(self) -> None:
-        """Copy this seed's networks out of the stack into ``self.agent`` (once per update)."""
+    def sync_counters(self) -> None:
+        """The stack's update count and this seed's target members, into ``self.agent``
+        (whose networks are views of the stack: `StackedTD3.share_weights`)."""
         if self.stack is not None and self._weights_at != self.stack.updates:
-            self.stack.copy_weights_into(self.index, self.agent)
+            self.stack.copy_counters_into(self.index, self.agent)
             self._weights_at = self.stack.updates
 
     def sync(self) -> None:
-        """Copy this seed's part of the stack, optimiser states too, into ``self.agent``."""
+        """This seed's optimiser states and counters, into ``self.agent``."""
         if self.stack is not None and self._synced_at != self.stack.updates:
             self.stack.copy_into(self.index, self.agent)
             self._synced_at = self._weights_at = self.stack.updates
@@ -109,6 +110,7 @@ class _Seed(Trainer):
         state = super()._state(with_buffer=with_buffer)
         if self.stack is not None and self.generator is not None:
             state["torch_rng"] = self.generator.get_state()  # this seed's stream, not torch's
+            state["agent"] = _cloned(state["agent"])  # its own tensors, not the stack's views
         return state
 
     def _restore(self, state: dict[str, Any]) -> None:
@@ -131,9 +133,9 @@ class _StackUpdates(Updates):
                 means = self.stack.mean_actions(np.stack([obs for obs, _ in observations]))
                 for seed, mean in zip(seeds, means, strict=True):
                     cast(_Seed, seed).mean_action = mean
-        else:
+        else:  # its acting rule reads its learner, whose networks are views of the stack
             for seed in seeds:
-                cast(_Seed, seed).sync_weights()  # its acting rule reads its own networks
+                cast(_Seed, seed).sync_counters()
 
     def update(self, seeds: Sequence[Trainer]) -> None:
         """One stacked update."""
@@ -229,6 +231,7 @@ class StackedTrainer:
         stack = StackedTD3([s.agent for s in seeds], generators)
         for index, seed in enumerate(seeds):
             seed.index, seed.stack = index, stack
+            stack.share_weights(index, seed.agent)
             seed._synced_at = seed._weights_at = stack.updates
         updates = _StackUpdates(stack, _acts_without_advice(seeds[0].method))
         return train_in_lockstep(seeds, updates)
@@ -253,6 +256,17 @@ def retain_freed_memory() -> None:
     libc.mallopt(m_mmap_threshold, 32 << 20)  # the largest value glibc accepts
     libc.mallopt(m_trim_threshold, 1 << 30)
     libc.mallopt(m_top_pad, 64 << 20)
+
+
+def _cloned(tree: Any) -> Any:
+    """``tree`` (dicts and lists of tensors and other values) with every tensor cloned."""
+    if torch.is_tensor(tree):
+        return tree.clone(memory_format=torch.contiguous_format)
+    if isinstance(tree, dict):
+        return {key: _cloned(value) for key, value in tree.items()}
+    if isinstance(tree, list | tuple):
+        return type(tree)(_cloned(value) for value in tree)
+    return tree
 
 
 def _torch_stream() -> torch.Generator:
