@@ -117,6 +117,11 @@ def _config(method: str) -> TrainConfig:
     return load_config(overrides={"advice.method": method, "agent.algorithm": "td3"})
 
 
+def _judged(target: str, bound: str, ratio: float, met: bool) -> tuple[str, str, str, str]:
+    """A row of the targets' table."""
+    return target, bound, f"{ratio:.2f}x", "met" if met else "not met"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=300)
@@ -133,42 +138,36 @@ def main() -> None:
     floor_ms = 1e3 * ddpg_update_macs() / matmul_rate()
 
     td3_stack, leav_stack = measured[("none", STACK)], measured[("lea-v", STACK)]
-    rows: list[tuple[str, str, str, str]] = []
-    versus_sb3 = td3_stack / measured[("sb3", 1)]
-    rows.append(
-        (
+    versus_sb3, versus_td3 = td3_stack / measured[("sb3", 1)], leav_stack / td3_stack
+    rows = [
+        _judged(
             f"1. TD3, {STACK} stacked seeds per process, vs SB3's TD3 (seed-steps/s)",
             ">= 3x",
-            f"{versus_sb3:.2f}x",
-            "met" if versus_sb3 >= 3 else "not met",
-        )
-    )
-    versus_td3 = leav_stack / td3_stack
-    rows.append(
-        (
+            versus_sb3,
+            versus_sb3 >= 3,
+        ),
+        _judged(
             f"1. LEA-V vs TD3, both {STACK} stacked seeds per process",
             ">= 0.8x",
-            f"{versus_td3:.2f}x",
-            "met" if versus_td3 >= 0.8 else "not met",
-        )
-    )
+            versus_td3,
+            versus_td3 >= 0.8,
+        ),
+    ]
     if sb3_ms is not None:
-        speedup = sb3_ms / ours_ms
         rows.append(
-            (
+            _judged(
                 f"2. one DDPG update: SB3 {sb3_ms:.2f} ms / ours {ours_ms:.2f} ms",
                 ">= 2x",
-                f"{speedup:.2f}x",
-                "met" if speedup >= 2 else "not met",
+                sb3_ms / ours_ms,
+                sb3_ms / ours_ms >= 2,
             )
         )
-    over_floor = ours_ms / floor_ms
     rows.append(
-        (
+        _judged(
             f"2. one DDPG update: ours / floor {floor_ms:.2f} ms",
             "<= 1.5x",
-            f"{over_floor:.2f}x",
-            "met" if over_floor <= 1.5 else "not met",
+            ours_ms / floor_ms,
+            ours_ms / floor_ms <= 1.5,
         )
     )
     before = sum(n / measured[(m, 1)] for m, n in steps.items()) / 3600

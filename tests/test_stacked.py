@@ -65,25 +65,33 @@ def _weights(agent: TD3) -> torch.Tensor:
 def test_a_stacked_update_is_each_seed_updated_alone(algorithm, max_grad_norm):
     config = AgentConfig(algorithm=algorithm, hidden_sizes=(32, 32), max_grad_norm=max_grad_norm)
     agents, generators = _learners(config, 3)
+    rng = np.random.default_rng(0)
+    batches = [[_batch(rng) for _ in range(3)] for _ in range(12)]
+    _check_stack_against_single_learners(agents, generators, batches)
+
+
+def _check_stack_against_single_learners(agents, generators, batches, abs_tolerance=1e-6):
+    """Update a stack of ``agents`` and copies of them alone on the same batches (each copy
+    drawing from its seed's stream); every metric and weight agrees to float rounding."""
     alone = [copy.deepcopy(a) for a in agents]
     streams = [torch.Generator().set_state(g.get_state()) for g in generators]
     stack = StackedTD3(agents, generators)
-    rng = np.random.default_rng(0)
-    batches = [[_batch(rng) for _ in range(3)] for _ in range(12)]
     for step in batches:
         stacked_metrics = stack.update(step)
     for seed, agent in enumerate(alone):
         for step in batches:
-            torch.set_rng_state(streams[seed].get_state())  # the seed's target-noise stream
+            torch.set_rng_state(streams[seed].get_state())  # the seed's random stream
             metrics = agent.update(step[seed])
             streams[seed].set_state(torch.get_rng_state())
         assert stacked_metrics[seed].keys() == metrics.keys()
         for name, value in metrics.items():
-            assert stacked_metrics[seed][name] == pytest.approx(value, rel=1e-4, abs=1e-6)
+            assert stacked_metrics[seed][name] == pytest.approx(value, rel=1e-4, abs=abs_tolerance)
         probe = copy.deepcopy(agent)
         stack.copy_into(seed, probe)
         torch.testing.assert_close(_weights(probe), _weights(agent), rtol=0, atol=1e-5)
-        assert probe.updates == agent.updates == 12
+        assert probe.updates == agent.updates == len(batches)
+        assert probe._members == agent._members  # IBRL's members drawn from the seed's stream
+    return stack, alone
 
 
 def _method_learner(name: str):
@@ -116,25 +124,9 @@ def test_every_methods_stacked_update_is_each_seed_updated_alone(method):
     soft choices) included."""
     make, config = _method_learner(method)
     agents, generators = _learners(config, 3, make)
-    alone = [copy.deepcopy(a) for a in agents]
-    streams = [torch.Generator().set_state(g.get_state()) for g in generators]
-    stack = StackedTD3(agents, generators)
     rng = np.random.default_rng(0)
     batches = [[_batch(rng, advisors=2) for _ in range(3)] for _ in range(8)]
-    for step in batches:
-        stacked_metrics = stack.update(step)
-    for seed, agent in enumerate(alone):
-        for step in batches:
-            torch.set_rng_state(streams[seed].get_state())
-            metrics = agent.update(step[seed])
-            streams[seed].set_state(torch.get_rng_state())
-        assert stacked_metrics[seed].keys() == metrics.keys()
-        for name, value in metrics.items():
-            assert stacked_metrics[seed][name] == pytest.approx(value, rel=1e-4, abs=1e-5)
-        probe = copy.deepcopy(agent)
-        stack.copy_into(seed, probe)
-        torch.testing.assert_close(_weights(probe), _weights(agent), rtol=0, atol=1e-5)
-        assert probe._members == agent._members  # IBRL's members drawn from the seed's stream
+    stack, _ = _check_stack_against_single_learners(agents, generators, batches, 1e-5)
     if method.startswith("ibrl"):
         assert len({tuple(stack.members(s)) for s in range(3)}) > 1, "each seed draws its own"
 
