@@ -229,11 +229,13 @@ class StackedTrainer:
     def _run_stacked(seeds: Sequence[_Seed]) -> list[TrainResult]:
         generators = [s.generator or _torch_stream() for s in seeds]
         stack = StackedTD3([s.agent for s in seeds], generators)
+        batched_acting = _acts_without_advice(seeds[0].method)
         for index, seed in enumerate(seeds):
             seed.index, seed.stack = index, stack
-            stack.share_weights(index, seed.agent)
+            if not batched_acting:  # its acting rule reads its learner at every step
+                stack.share_weights(index, seed.agent)
             seed._synced_at = seed._weights_at = stack.updates
-        updates = _StackUpdates(stack, _acts_without_advice(seeds[0].method))
+        updates = _StackUpdates(stack, batched_acting)
         return train_in_lockstep(seeds, updates)
 
 

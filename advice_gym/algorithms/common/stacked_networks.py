@@ -106,12 +106,16 @@ class StackedMLP(nn.Module):
         """``G``, how many networks the stack holds."""
         return int(self.weights[0].shape[0])
 
-    def forward(self, x: torch.Tensor, groups: torch.Tensor | None = None) -> torch.Tensor:
-        """Inputs ``(G, B, in)`` -> outputs ``(G, B, out)``; ``groups`` (indices) runs those
-        networks only, on inputs ``(len(groups), B, in)``."""
+    def forward(self, x: torch.Tensor, groups: torch.Tensor | slice | None = None) -> torch.Tensor:
+        """Inputs ``(G, B, in)`` -> outputs ``(G, B, out)``; ``groups`` (indices, or a slice)
+        runs those networks only, on inputs ``(len(groups), B, in)``."""
 
         def pick(parameter: torch.Tensor) -> torch.Tensor:
-            return parameter if groups is None else parameter.index_select(0, groups)
+            if groups is None:
+                return parameter
+            if isinstance(groups, slice):
+                return parameter[groups]
+            return parameter.index_select(0, groups)
 
         last = len(self.weights) - 1
         for i, (weight, bias) in enumerate(zip(self.weights, self.biases, strict=True)):
@@ -160,8 +164,10 @@ def clip_per_seed(params: Sequence[torch.Tensor], max_norm: float, seeds: int) -
     if not grads:
         return
     groups = grads[0].shape[0]
-    squares = torch.stack([g.reshape(groups, -1).pow(2).sum(dim=1) for g in grads]).sum(dim=0)
-    norms = squares.view(groups // seeds, seeds).sum(dim=0).sqrt()
+    squares = sum(g.reshape(groups, -1).pow(2).sum(dim=1) for g in grads)
+    norms = torch.as_tensor(squares).sqrt()  # each group's
+    if groups != seeds:  # a seed's members together
+        norms = norms.view(groups // seeds, seeds).pow(2).sum(dim=0).sqrt()
     coefficients = (max_norm / (norms + 1e-6)).clamp(max=1.0).repeat(groups // seeds)
     for g in grads:
         g.mul_(coefficients.view(-1, *([1] * (g.dim() - 1))))
@@ -217,11 +223,13 @@ class StackedCritic(nn.Module):
         nets = [cast(nn.Sequential, c.q[i]) for i in range(self.n) for c in critics]
         self.net = StackedMLP(nets)
 
-    def _groups(self, members: Members) -> tuple[int, torch.Tensor]:
+    def _groups(self, members: Members) -> tuple[int, torch.Tensor | slice]:
         per_seed = [list(members)] * self.seeds if isinstance(members[0], int) else members
         chosen = [list(cast(Sequence[int], m)) for m in per_seed]
         count = len(chosen[0])
         groups = [chosen[s][k] * self.seeds + s for k in range(count) for s in range(self.seeds)]
+        if groups == list(range(groups[0], groups[0] + len(groups))):  # a run: a view
+            return count, slice(groups[0], groups[0] + len(groups))
         return count, torch.as_tensor(groups, device=self.net.weights[0].device)
 
     def forward(
