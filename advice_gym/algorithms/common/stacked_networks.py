@@ -101,11 +101,6 @@ class StackedMLP(nn.Module):
                 for i in range(len(norms[0]))
             )
 
-    @property
-    def groups(self) -> int:
-        """``G``, how many networks the stack holds."""
-        return int(self.weights[0].shape[0])
-
     def forward(self, x: torch.Tensor, groups: torch.Tensor | slice | None = None) -> torch.Tensor:
         """Inputs ``(G, B, in)`` -> outputs ``(G, B, out)``; ``groups`` (indices, or a slice)
         runs those networks only, on inputs ``(len(groups), B, in)``."""
@@ -135,12 +130,6 @@ class StackedMLP(nn.Module):
             if i < len(self.norm_weights):
                 out += [self.norm_weights[i], self.norm_biases[i]]
         return out
-
-    @torch.no_grad()
-    def copy_into(self, group: int, net: nn.Sequential) -> None:
-        """Write network ``group``'s weights into ``net`` (an `mlp` of the same sizes)."""
-        for stacked, single in zip(self.ordered(), net.parameters(), strict=True):
-            single.copy_(unstacked(stacked, group, single))
 
 
 def unstacked(stacked: torch.Tensor, group: int, single: torch.Tensor) -> torch.Tensor:
