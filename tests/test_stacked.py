@@ -23,6 +23,7 @@ from advice_gym.algorithms.stacked import StackedTD3  # noqa: E402
 from advice_gym.algorithms.stacked_trainer import StackedTrainer, stackable  # noqa: E402
 
 HOPPER_OBS, HOPPER_SPACE = 11, gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+_ZERO = CallableAdvisor(lambda obs: np.zeros((len(obs), 3)), name="zero")
 
 
 def _batch(rng: np.random.Generator, size: int = 64, advisors: int = 0) -> Batch:
@@ -96,6 +97,7 @@ def _check_stack_against_single_learners(agents, generators, batches, abs_tolera
 
 def _method_learner(name: str):
     """A learner factory and an agent configuration for each method's loss."""
+    from advice_gym.algorithms.composed import A2T, RPL
     from advice_gym.algorithms.ibrl import IBRL, IBRLOptions
     from advice_gym.algorithms.jsrl import JSRL, JSRLOptions
     from advice_gym.algorithms.lea import LEAP, LEAV, LEAPOptions, LEAVOptions
@@ -108,6 +110,17 @@ def _method_learner(name: str):
         "ibrl": (lambda *a: IBRL(*a, options=IBRLOptions()), td3),
         "ibrl-soft": (lambda *a: IBRL(*a, options=IBRLOptions(beta=10.0)), td3),
         "jsrl": (lambda *a: JSRL(*a, options=JSRLOptions(max_horizon=10)), td3),
+        "rpl": (lambda *a: RPL(*a, advisors=[_ZERO]), td3),
+        "a2t": (
+            lambda *a: A2T(
+                *a,
+                advisors=[
+                    _ZERO,
+                    CallableAdvisor(lambda obs: np.ones((len(obs), 3)) / 2, name="other"),
+                ],
+            ),
+            td3,
+        ),
         "ensemble": (
             TD3,
             td3.model_copy(update={"n_critics": 4, "target_critics": 2, "critic_layer_norm": True}),
@@ -116,12 +129,13 @@ def _method_learner(name: str):
 
 
 @pytest.mark.parametrize(
-    "method", ["lea-v", "lea-v-soft", "lea-p", "ibrl", "ibrl-soft", "jsrl", "ensemble"]
+    "method",
+    ["lea-v", "lea-v-soft", "lea-p", "ibrl", "ibrl-soft", "jsrl", "rpl", "a2t", "ensemble"],
 )
 def test_every_methods_stacked_update_is_each_seed_updated_alone(method):
     """One implementation of each method's loss serves one seed and a stack: a stacked seed
     follows its single learner to float rounding, random draws (target noise, IBRL's members,
-    soft choices) included."""
+    soft choices) and composed policies (RPL's residual, A2T's attention) included."""
     make, config = _method_learner(method)
     agents, generators = _learners(config, 3, make)
     rng = np.random.default_rng(0)
@@ -131,13 +145,21 @@ def test_every_methods_stacked_update_is_each_seed_updated_alone(method):
         assert len({tuple(stack.members(s)) for s in range(3)}) > 1, "each seed draws its own"
 
 
-def test_a_composed_policy_is_refused_by_the_stack():
-    from advice_gym.algorithms.composed import RPL
-
-    base = CallableAdvisor(lambda obs: np.zeros((len(obs), 3)), name="zero")
-    agents = [RPL(HOPPER_OBS, HOPPER_SPACE, AgentConfig(), advisors=[base]) for _ in range(2)]
-    with pytest.raises(ValueError, match="composes its policy"):
-        StackedTD3(agents, [torch.Generator(), torch.Generator()])
+def test_a_composed_policy_learns_in_the_stack():
+    """RPL's residual and A2T's attention move in the stack as in their single learners (the
+    residual starts at zero, so a test of the update alone could pass on untouched weights)."""
+    make, config = _method_learner("a2t")
+    agents, generators = _learners(config, 2, make)
+    before = [_weights(a).clone() for a in agents]
+    stack = StackedTD3(agents, generators)
+    rng = np.random.default_rng(1)
+    for _ in range(4):
+        metrics = stack.update([_batch(rng, advisors=2) for _ in range(2)])
+    assert {"attention_zero", "attention_other", "attention_base"} <= metrics[0].keys()
+    for seed in range(2):
+        probe = copy.deepcopy(agents[seed])
+        stack.copy_into(seed, probe)
+        assert not torch.equal(_weights(probe), before[seed])
 
 
 def test_a_seed_copied_out_of_the_stack_continues_as_the_stack_would():
@@ -183,12 +205,13 @@ def test_stacked_seeds_act_as_their_single_runs_until_rounding_parts_them(tmp_pa
         assert (tmp_path / f"stacked{seed}" / "student.safetensors").exists()
 
 
-@pytest.mark.parametrize("method", ["lea-v", "ibrl", "jsrl"])
+@pytest.mark.parametrize("method", ["lea-v", "ibrl", "jsrl", "rpl", "a2t"])
 def test_stacked_seeds_of_a_method_with_advice_act_as_their_single_runs(tmp_path, method):
     from conftest import swing_up
 
     pd = CallableAdvisor(swing_up, name="pd")
-    advisors = [pd] if method == "jsrl" else [pd, CallableAdvisor(lambda o: -swing_up(o), "anti")]
+    one = method in ("jsrl", "rpl")
+    advisors = [pd] if one else [pd, CallableAdvisor(lambda o: -swing_up(o), "anti")]
     extra = {"advice.method": method, "agent.algorithm": "td3"}
     if method == "jsrl":
         extra["advice.options.max_horizon"] = 30
@@ -261,7 +284,6 @@ def test_a_stack_stopped_at_different_steps_continues_each_seed_alone(tmp_path):
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"advice.method": "rpl"}, "composes its policy"),
         ({"agent.batch_size": 32}, "may differ only in seed and out_dir"),
         ({"out_dir": "same"}, "one out_dir each"),
         ({"max_episodes": 10}, "lockstep"),
@@ -286,8 +308,7 @@ def test_what_cannot_be_stacked_is_refused(tmp_path, change, message):
 def test_stackable_names_the_methods_that_cannot():
     finetune = {"advice.method": "finetune", "advice.options.advisor": "expert"}
     assert stackable(load_config(overrides=finetune)) is None
-    for method in ("lea-v", "lea-p", "ibrl", "jsrl", "none"):
+    for method in ("lea-v", "lea-p", "ibrl", "jsrl", "none", "rpl", "a2t"):
         assert stackable(load_config(overrides={"advice.method": method})) is None
-    for method in ("rpl", "a2t"):
-        reason = stackable(load_config(overrides={"advice.method": method}))
-        assert reason is not None and "composes its policy" in reason
+    reason = stackable(load_config(overrides={"max_episodes": 20}))
+    assert reason is not None and "lockstep" in reason

@@ -275,8 +275,10 @@ def test_stacked_seeds_in_a_sweep_train_the_seeds_of_a_condition_together(tmp_pa
     with_rpl = load_spec(_spec(tmp_path, "  random-1: [{format: random}]")).model_copy(
         update={"methods": ("rpl",), "exclude": ("rpl/random-2/*",)}
     )
-    alone = stacks(with_rpl.runs(root), with_rpl.base, seeds_per_stack=2)
-    assert [len(job) for job in alone] == [1, 1]  # RPL composes its policy: each seed alone
+    assert [len(job) for job in stacks(with_rpl.runs(root), with_rpl.base, 2)] == [2]
+    by_episodes = {**with_rpl.base, "max_episodes": 10}
+    alone = stacks(with_rpl.runs(root), by_episodes, seeds_per_stack=2)
+    assert [len(job) for job in alone] == [1, 1]  # seeds would stop at different steps
     args = ["sweep", str(_spec(tmp_path)), "--out", str(root), "--jobs", "1", "--quiet"]
     assert main([*args, "--stack-seeds", "2"]) == 0
     for job in jobs:

@@ -52,7 +52,7 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         default=1,
         metavar="S",
         help="train up to S seeds of a condition in one process, their networks stacked "
-        "(every method but rpl and a2t, which compose their policy from the advice)",
+        "(every method; runs with max_episodes go alone)",
     )
     parser.add_argument(
         "--dry-run",

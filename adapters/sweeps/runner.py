@@ -214,7 +214,7 @@ def run_sweep(
         backend: ``local`` (a pool of processes) or ``ray`` (one Ray task of one CPU per run).
         address: ``ray``: the address of an existing cluster (default: start a local one).
         seeds_per_stack: train up to this many seeds of a condition in one process, stacked
-            (every method but RPL and A2T; see `stacks`).
+            (runs with ``max_episodes`` go alone; see `stacks`).
         only: glob patterns over ``method/library/variant``: train only the runs of the
             conditions they match now (the spec and its checks still cover every run).
         checkpoints: ``ray``: a folder every node sees, where each task trains its run and

@@ -20,8 +20,8 @@ its advisors.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Iterator, Sequence
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -35,9 +35,15 @@ from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AgentConfig
 from advice_gym.algorithms.common.networks import Actor, mlp
+from advice_gym.algorithms.common.stacked_networks import (
+    SeedStack,
+    StackedActor,
+    StackedMLP,
+    linear_layers,
+)
 from advice_gym.algorithms.td3 import TD3
 
-__all__ = ["A2T", "RPL", "ComposedPolicy", "composed_act"]
+__all__ = ["A2T", "RPL", "ComposedPolicy", "StackedAttentionActor", "composed_act"]
 
 
 def composed_act(
@@ -135,22 +141,22 @@ class ComposedPolicy(TD3):
         return -self.policy_value(obs, action).mean(dim=-1), diagnostics
 
 
-class ResidualActor(nn.Module):
-    """``r(s) = tanh(MLP(s)) * half_range``, its last layer initialised to zero."""
+class ResidualActor(Actor):
+    """``r(s) = tanh(MLP(s)) * half_range``, its last layer initialised to zero: an `Actor`
+    whose bounds are centred on zero (so it stacks as one, `StackedActor`)."""
 
     def __init__(self, obs_size: int, action_space: spaces.Box, hidden: Sequence[int]) -> None:
-        super().__init__()
-        act_size = int(np.prod(action_space.shape))
-        self.net = mlp([obs_size, *hidden, act_size], nn.Tanh())
-        last = [m for m in self.net if isinstance(m, nn.Linear)][-1]
+        super().__init__(obs_size, action_space, hidden)
+        last = linear_layers(self.net)[-1]
         nn.init.zeros_(last.weight)
         nn.init.zeros_(last.bias)
-        half = (action_space.high.reshape(-1) - action_space.low.reshape(-1)) / 2
-        self.register_buffer("half_range", torch.as_tensor(half, dtype=torch.float32))
+        cast(torch.Tensor, self.action_bias).zero_()
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """The residual for a batch of observations."""
-        return self.net(obs) * self.half_range
+    def _load_from_state_dict(self, state: dict[str, Any], prefix: str, *args: Any) -> None:
+        old = state.pop(prefix + "half_range", None)  # checkpoints of earlier versions
+        if old is not None:
+            state[prefix + "action_scale"], state[prefix + "action_bias"] = old, old * 0
+        super()._load_from_state_dict(state, prefix, *args)
 
 
 class RPL(ComposedPolicy):
@@ -165,8 +171,8 @@ class RPL(ComposedPolicy):
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """The base advisor's action plus the residual, clipped to the bounds."""
         residual = (self.actor_target if target else self.actor)(obs)
-        action = torch.max(torch.min(advice[:, 0] + residual, self._high_t), self._low_t)
-        return action, {"residual_norm": residual.norm(dim=1).mean()}
+        action = torch.max(torch.min(advice[..., 0, :] + residual, self._high_t), self._low_t)
+        return action, {"residual_norm": residual.norm(dim=-1).mean(dim=-1)}
 
 
 class AttentionActor(nn.Module):
@@ -177,7 +183,7 @@ class AttentionActor(nn.Module):
     ) -> None:
         super().__init__()
         self.attention = mlp([obs_size, *hidden, num_advisors + 1])
-        last = [m for m in self.attention if isinstance(m, nn.Linear)][-1]
+        last = linear_layers(self.attention)[-1]
         nn.init.zeros_(last.weight)  # uniform attention at the start
         nn.init.zeros_(last.bias)
         self.base = Actor(obs_size, action_space, hidden)
@@ -186,11 +192,48 @@ class AttentionActor(nn.Module):
         self, obs: torch.Tensor, advice: torch.Tensor, valid: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """``(action, weights)``: the weighted sum over the advice and the base's action."""
-        logits = self.attention(obs)
-        mask = torch.cat([valid, torch.ones_like(valid[:, :1])], dim=1)
-        weights = torch.softmax(logits.masked_fill(~mask, -torch.inf), dim=1)
-        sources = torch.cat([advice, self.base(obs)[:, None, :]], dim=1)
-        return (weights[:, :, None] * sources).sum(dim=1), weights
+        return attend(self.attention(obs), self.base(obs), advice, valid)
+
+
+def attend(
+    logits: torch.Tensor, base: torch.Tensor, advice: torch.Tensor, valid: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """A2T's composition, on any leading axes: ``logits (..., K + 1)``, the base's action
+    ``(..., A)``, ``advice (..., K, A)`` and ``valid (..., K)`` -> ``(action, weights)``."""
+    mask = torch.cat([valid, torch.ones_like(valid[..., :1])], dim=-1)
+    weights = torch.softmax(logits.masked_fill(~mask, -torch.inf), dim=-1)
+    sources = torch.cat([advice, base[..., None, :]], dim=-2)
+    return (weights[..., None] * sources).sum(dim=-2), weights
+
+
+class StackedAttentionActor(SeedStack):
+    """The `AttentionActor` of ``S`` seeds: its interface on inputs ``(S, B, ...)``.
+
+    Args:
+        actors: one `AttentionActor` per seed, of the same sizes.
+    """
+
+    def __init__(self, actors: Sequence[AttentionActor]) -> None:
+        super().__init__(len(actors))
+        self.attention = StackedMLP([a.attention for a in actors])
+        self.base = StackedActor([a.base for a in actors])
+
+    def forward(
+        self, obs: torch.Tensor, advice: torch.Tensor, valid: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Every seed's ``(action, weights)`` for its batch."""
+        return attend(self.attention(obs), self.base(obs), advice, valid)
+
+    def pairs(
+        self, seed: int, actor: nn.Module
+    ) -> Iterator[tuple[nn.Parameter, int, torch.Tensor]]:
+        """``(stacked parameter, group, single parameter)`` in ``actor.parameters()``'s order."""
+        single = cast(AttentionActor, actor)
+        for stacked, parameter in zip(
+            self.attention.ordered(), single.attention.parameters(), strict=True
+        ):
+            yield stacked, seed, parameter
+        yield from self.base.pairs(seed, single.base)
 
 
 class A2T(ComposedPolicy):
@@ -200,11 +243,16 @@ class A2T(ComposedPolicy):
         """The attention network and the base network, trained together."""
         return AttentionActor(obs_size, action_space, self.config.hidden_sizes, len(self.names))
 
+    def stack_actors(self, actors: Sequence[nn.Module]) -> nn.Module:
+        """The seeds' attention and base networks, stacked."""
+        return StackedAttentionActor(cast(Sequence[AttentionActor], actors))
+
     def policy(
         self, obs: torch.Tensor, advice: torch.Tensor, valid: torch.Tensor, *, target: bool = False
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """The attention-weighted action; diagnostics: the mean weight of each source."""
         action, weights = (self.actor_target if target else self.actor)(obs, advice, valid)
-        means = weights.mean(dim=0)
-        diagnostics = {f"attention_{n}": means[k] for k, n in enumerate([*self.names, "base"])}
+        means = weights.mean(dim=-2)  # over the batch (of each seed)
+        sources = [*self.names, "base"]
+        diagnostics = {f"attention_{n}": means[..., k] for k, n in enumerate(sources)}
         return action, diagnostics

@@ -6,12 +6,12 @@ that class whose networks are the seeds' stacked ones (`StackedActor`, `StackedC
 ``S`` actors form one stack, the ``S x n`` critics another) and whose random draws come from
 each seed's own stream, and runs that learner's ordinary `TD3.update_seeds` on the seeds'
 batches stacked ``(S, B, ...)``. So every method's equations (TD3's target, LEA-V's maximum
-over the next-state advice, LEA-P's imitation, IBRL's pessimistic ensemble) exist once, for
-one seed or many. The losses of the seeds are summed, so each seed's gradients are its own,
-and Adam, gradient clipping and Polyak averaging act on each seed separately. Each seed keeps
-its own replay buffer and random streams. The batched kernels round differently from the
-unbatched ones in the last bits, so a stacked seed follows its single-process run closely at
-first and within seed noise after.
+over the next-state advice, LEA-P's imitation, IBRL's pessimistic ensemble, RPL's and A2T's
+composed policies) exist once, for one seed or many. The losses of the seeds are summed, so
+each seed's gradients are its own, and Adam, gradient clipping and Polyak averaging act on
+each seed separately. Each seed keeps its own replay buffer and random streams. The batched
+kernels round differently from the unbatched ones in the last bits, so a stacked seed follows
+its single-process run closely at first and within seed noise after.
 
 What a stack saves is the fixed cost of each kernel call, which dominates one update of
 256 x 256 networks at batch 256 on a CPU: see ``benchmarks/stacked_seeds.py``.
@@ -28,8 +28,8 @@ import numpy as np
 import torch
 
 from advice_gym.algorithms.common.buffer import Batch
-from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.common.stacked_networks import (
+    SeedStack,
     StackedActor,
     StackedCritic,
     restacked,
@@ -55,9 +55,9 @@ class StackedTD3:
     """``S`` independent learners of one class updated together.
 
     Args:
-        agents: one learner per seed (`TD3` or a subclass whose policy is an `Actor`), of one
-            class and configuration; their weights, optimiser states and update count are
-            copied in (`copy_into` writes a seed's back).
+        agents: one learner per seed (`TD3` or a subclass; its `TD3.stack_actors` stacks its
+            policy networks), of one class and configuration; their weights, optimiser
+            states and update count are copied in (`copy_into` writes a seed's back).
         generators: one torch generator per seed, for the update's random draws (a single run
             draws them from torch's global generator after building its networks).
 
@@ -79,18 +79,13 @@ class StackedTD3:
         for agent in agents:
             if type(agent) is not type(first):
                 raise ValueError("stacked learners must be of one class")
-            if not isinstance(agent.actor, Actor):
-                raise ValueError(
-                    f"{type(agent).__name__} composes its policy from the advice; only "
-                    "learners whose policy is an Actor can be stacked"
-                )
             if agent.config != first.config:
                 raise ValueError("stacked learners must share one configuration")
         self.seeds = len(agents)
         self.learner = learner = copy.copy(first)  # the method's class, options and constants
         for name in _NETWORKS:  # the same call interfaces, on a leading seed axis
             nets = [getattr(a, name) for a in agents]
-            stacked = StackedActor(nets) if "actor" in name else StackedCritic(nets)
+            stacked = first.stack_actors(nets) if "actor" in name else StackedCritic(nets)
             setattr(learner, name, stacked.to(first.device))
         learner.actor_target.requires_grad_(False)
         learner.critic_target.requires_grad_(False)
@@ -118,7 +113,7 @@ class StackedTD3:
     def mean_actions(self, obs: np.ndarray) -> np.ndarray:
         """``mu_s(obs_s)`` of every seed: observations ``(S, O)`` -> actions ``(S, A)``."""
         x = self.learner.tensor(obs)[:, None, :]
-        return self.learner.actor(x)[:, 0].cpu().numpy()
+        return cast(StackedActor, self.learner.actor)(x)[:, 0].cpu().numpy()
 
     # ------------------------------------------------------------------ one update
     def update(self, batches: Sequence[Batch]) -> list[dict[str, float]]:
@@ -137,7 +132,7 @@ class StackedTD3:
         """``(network, stacked parameter, group, the agent's parameter)`` for seed ``seed``, in
         the order of the agent's parameters (and so of its optimisers)."""
         for name in names:
-            stacked = cast(StackedActor | StackedCritic, getattr(self.learner, name))
+            stacked = cast(SeedStack, getattr(self.learner, name))
             for parameter, group, single in stacked.pairs(seed, getattr(agent, name)):
                 yield name, parameter, group, single
 

@@ -6,9 +6,10 @@ record, exactly as a separate run would have them. They train in the one trainin
 `advice_gym.algorithms.trainer.train_in_lockstep`, the loop of a single run too: one env step
 each, then one update. The stack replaces the per-seed update by one stacked update of the
 method's learner, and for methods that act without advice the per-seed actor forward pass by
-a batched one. A method whose acting rule reads the critic (LEA-V, LEA-P, IBRL) or whose learner has
-state of its own (JSRL's curriculum) acts with each seed's own learner, into which the stack
-writes the seed's networks after every update.
+a batched one. A method whose acting rule reads the critic (LEA-V, LEA-P, IBRL) or the advice
+(RPL's and A2T's composed policies), or whose learner has state of its own (JSRL's
+curriculum), acts with each seed's own learner, whose networks are views of the seed's part
+of the stack.
 
 Checkpoints are each seed's own, in the single-run format, written at the seed's episode
 ends (a single run's state is reproducible only between episodes). Seeds end episodes at
@@ -31,8 +32,7 @@ import torch
 from advice_gym.advisors.base import Advisor
 from advice_gym.algorithms.common.config import TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.composed import ComposedPolicy
-from advice_gym.algorithms.methods import Method, resolve, student_act
+from advice_gym.algorithms.methods import Method, student_act
 from advice_gym.algorithms.stacked import StackedTD3
 from advice_gym.algorithms.trainer import (
     Trainer,
@@ -48,16 +48,15 @@ __all__ = ["StackedTrainer", "retain_freed_memory", "stackable"]
 def stackable(config: TrainConfig) -> str | None:
     """Why runs of ``config`` cannot be stacked, or ``None`` when they can.
 
+    Every method stacks; what cannot is a run that ends after a number of episodes.
+
     Examples:
         >>> from advice_gym.algorithms import load_config
-        >>> stackable(load_config(overrides={"advice.method": "lea-v"})) is None
+        >>> stackable(load_config(overrides={"advice.method": "rpl"})) is None
         True
-        >>> stackable(load_config(overrides={"advice.method": "rpl"}))
-        "method 'rpl' composes its policy from the advice; it cannot be stacked"
+        >>> stackable(load_config(overrides={"max_episodes": 50}))
+        'max_episodes ends seeds at different steps; stacked seeds run in lockstep'
     """
-    method = resolve(config.advice)
-    if issubclass(method.learner, ComposedPolicy):
-        return f"method {method.name!r} composes its policy from the advice; it cannot be stacked"
     if config.max_episodes is not None:
         return "max_episodes ends seeds at different steps; stacked seeds run in lockstep"
     return None

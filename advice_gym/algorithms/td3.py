@@ -15,6 +15,7 @@ stacked ones of ``S`` seeds (`advice_gym.algorithms.stacked`) runs the same code
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from typing import Any, cast
 
 import numpy as np
@@ -26,7 +27,7 @@ from advice_gym.advisors.mlp import MLPAdvisor
 from advice_gym.algorithms.common.buffer import Batch
 from advice_gym.algorithms.common.config import AgentConfig
 from advice_gym.algorithms.common.networks import Actor, Critic
-from advice_gym.algorithms.common.stacked_networks import StackedActor, StackedCritic
+from advice_gym.algorithms.common.stacked_networks import SeedStack, StackedActor
 
 __all__ = [
     "TD3",
@@ -186,6 +187,11 @@ class TD3:
     def make_actor(self, obs_size: int, action_space: spaces.Box) -> torch.nn.Module:
         """The policy network (a hook: baselines that compose advice override it)."""
         return Actor(obs_size, action_space, self.config.hidden_sizes)
+
+    def stack_actors(self, actors: Sequence[torch.nn.Module]) -> torch.nn.Module:
+        """The policy networks of several seeds as one network on a leading seed axis, for a
+        stacked learner (a hook, as `make_actor`)."""
+        return StackedActor(cast(Sequence[Actor], actors))
 
     def student_advisor(self, name: str) -> MLPAdvisor | None:
         """The student as a standalone advisor, or ``None`` when it needs its advisors."""
@@ -403,7 +409,7 @@ class TD3:
         if max_norm is None:
             return
         net = getattr(self, name)
-        if isinstance(net, StackedActor | StackedCritic):
+        if isinstance(net, SeedStack):
             net.clip_gradients(max_norm)  # each seed's norm on its own
         else:
             torch.nn.utils.clip_grad_norm_(self._params[name], max_norm)

@@ -9,7 +9,8 @@ networks trains as ``G`` separate ones do.
 
 `StackedActor` and `StackedCritic` are the actors and critics of ``S`` seeds with the call
 interface of `Actor` and `Critic`, on inputs with a leading seed axis ``(S, B, ...)``: a
-learner whose networks are these runs its one update for all the seeds at once.
+learner whose networks are these runs its one update for all the seeds at once. Both are
+`SeedStack`s, the base of any such network (A2T's attention actor has one too).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from advice_gym.algorithms.common.networks import Actor, Critic
 
 __all__ = [
     "Members",
+    "SeedStack",
     "StackedActor",
     "StackedCritic",
     "StackedMLP",
@@ -162,7 +164,31 @@ def clip_per_seed(params: Sequence[torch.Tensor], max_norm: float, seeds: int) -
         g.mul_(coefficients.view(-1, *([1] * (g.dim() - 1))))
 
 
-class StackedActor(nn.Module):
+class SeedStack(nn.Module):
+    """A network of ``S`` seeds stacked on a leading axis: what a stacked learner needs of
+    each of its networks besides the single network's call interface.
+
+    Args:
+        seeds: how many seeds the stack holds.
+    """
+
+    def __init__(self, seeds: int) -> None:
+        super().__init__()
+        self.seeds = seeds
+
+    def clip_gradients(self, max_norm: float) -> None:
+        """Each seed's gradient norm clipped on its own, as separate runs clip theirs."""
+        clip_per_seed(list(self.parameters()), max_norm, self.seeds)
+
+    def pairs(
+        self, seed: int, single: nn.Module
+    ) -> Iterator[tuple[nn.Parameter, int, torch.Tensor]]:
+        """``(stacked parameter, group, single parameter)`` for seed ``seed`` and the single
+        network ``single``, in the order of ``single.parameters()``."""
+        raise NotImplementedError
+
+
+class StackedActor(SeedStack):
     """The actors of ``S`` seeds: `Actor`'s interface on observations ``(S, B, O)``.
 
     Args:
@@ -170,8 +196,7 @@ class StackedActor(nn.Module):
     """
 
     def __init__(self, actors: Sequence[Actor]) -> None:
-        super().__init__()
-        self.seeds = len(actors)
+        super().__init__(len(actors))
         self.net = StackedMLP([a.net for a in actors])
         self.register_buffer("action_scale", cast(torch.Tensor, actors[0].action_scale).clone())
         self.register_buffer("action_bias", cast(torch.Tensor, actors[0].action_bias).clone())
@@ -185,18 +210,17 @@ class StackedActor(nn.Module):
         with torch.no_grad():
             return self(obs)
 
-    def clip_gradients(self, max_norm: float) -> None:
-        """Each seed's gradient norm clipped on its own."""
-        clip_per_seed(list(self.parameters()), max_norm, self.seeds)
+    def pairs(
+        self, seed: int, single: nn.Module
+    ) -> Iterator[tuple[nn.Parameter, int, torch.Tensor]]:
+        """``(stacked parameter, group, single parameter)`` for seed ``seed`` and its
+        `Actor` ``single``, in the order of ``single.parameters()``."""
+        actor = cast(Actor, single)
+        for stacked, parameter in zip(self.net.ordered(), actor.net.parameters(), strict=True):
+            yield stacked, seed, parameter
 
-    def pairs(self, seed: int, actor: Actor) -> Iterator[tuple[nn.Parameter, int, torch.Tensor]]:
-        """``(stacked parameter, group, single parameter)`` for seed ``seed`` and ``actor``,
-        in the order of ``actor.parameters()``."""
-        for stacked, single in zip(self.net.ordered(), actor.net.parameters(), strict=True):
-            yield stacked, seed, single
 
-
-class StackedCritic(nn.Module):
+class StackedCritic(SeedStack):
     """The critics of ``S`` seeds, ``n`` members each: `Critic`'s interface on inputs
     ``(S, B, ...)``, values ``(members, S, B)``.
 
@@ -207,8 +231,8 @@ class StackedCritic(nn.Module):
     """
 
     def __init__(self, critics: Sequence[Critic]) -> None:
-        super().__init__()
-        self.seeds, self.n = len(critics), len(critics[0].q)
+        super().__init__(len(critics))
+        self.n = len(critics[0].q)
         nets = [cast(nn.Sequential, c.q[i]) for i in range(self.n) for c in critics]
         self.net = StackedMLP(nets)
 
@@ -240,13 +264,12 @@ class StackedCritic(nn.Module):
         with torch.no_grad():
             return self(obs, action, members)
 
-    def clip_gradients(self, max_norm: float) -> None:
-        """Each seed's gradient norm (over its members) clipped on its own."""
-        clip_per_seed(list(self.parameters()), max_norm, self.seeds)
-
-    def pairs(self, seed: int, critic: Critic) -> Iterator[tuple[nn.Parameter, int, torch.Tensor]]:
-        """``(stacked parameter, group, single parameter)`` for seed ``seed`` and ``critic``,
-        in the order of ``critic.parameters()``."""
-        for c, member in enumerate(critic.q):
-            for stacked, single in zip(self.net.ordered(), member.parameters(), strict=True):
-                yield stacked, c * self.seeds + seed, single
+    def pairs(
+        self, seed: int, single: nn.Module
+    ) -> Iterator[tuple[nn.Parameter, int, torch.Tensor]]:
+        """``(stacked parameter, group, single parameter)`` for seed ``seed`` and its
+        `Critic` ``single`` (a seed's members clipped together, as one module), in the order
+        of ``single.parameters()``."""
+        for c, member in enumerate(cast(Critic, single).q):
+            for stacked, parameter in zip(self.net.ordered(), member.parameters(), strict=True):
+                yield stacked, c * self.seeds + seed, parameter
