@@ -326,3 +326,40 @@ def test_bootstrap_intervals_are_remade_exactly_and_leave_numpys_stream_alone():
     improvements = [interval_estimates(pair, rmetrics.probability_of_improvement)[1]["p"]]
     improvements.append(interval_estimates(pair, rmetrics.probability_of_improvement)[1]["p"])
     assert np.array_equal(improvements[0], improvements[1])
+
+
+RESULTS = Path(__file__).resolve().parent.parent / "docs" / "results"
+
+
+def _table_rows(report: Path) -> dict[str, str]:
+    """The report's rows of its main table, by method and library."""
+    rows = [line for line in report.read_text().splitlines() if line.startswith("| ")]
+    return {"|".join(line.split("|")[1:3]): line for line in rows[2:] if line.count("|") > 8}
+
+
+def test_a_folder_recorded_by_an_earlier_version_still_reports(tmp_path):
+    """Fig. 3's recorded spec spells beta as ``advice.beta_a``, as runs did before the method
+    options moved: its report is remade, row for row the committed one."""
+    import shutil
+
+    from adapters.sweeps.report import write_report
+
+    folder = shutil.copytree(RESULTS / "fig3-beta", tmp_path / "fig3", dirs_exist_ok=True)
+    assert "advice.beta_a" in (folder / "spec.json").read_text()
+    remade = _table_rows(write_report(folder, reps=2000))
+    assert remade and remade == _table_rows(RESULTS / "fig3-beta" / "report.md")
+
+
+def test_a_conditions_interval_does_not_move_when_another_condition_gains_seeds(tmp_path):
+    import shutil
+
+    from adapters.sweeps.report import write_report
+
+    source = RESULTS / "modern-advisor-quality-hopper"
+    folder = shutil.copytree(source, tmp_path / "grid")
+    whole = _table_rows(write_report(folder))
+    for seed in (3, 4):  # the random-only condition loses two seeds
+        shutil.rmtree(folder / "lea-v" / "random-only" / "default" / f"seed{seed}")
+    fewer = _table_rows(write_report(folder))
+    changed = {key for key in whole if whole[key] != fewer.get(key)}
+    assert changed == {" lea-v | random-only "}

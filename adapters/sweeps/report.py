@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import csv
 import itertools
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from adapters._optional import require
+from adapters.sweeps.record import recorded_spec
 from adapters.sweeps.spec import NO_LIBRARY, SweepSpec
 from adapters.sweeps.statistics import (
     EMA_SPAN,
@@ -82,10 +82,9 @@ def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
 
 def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
     """The sweep's spec, its conditions with the runs that have metrics, and the missing runs."""
-    spec_file = root / "spec.json"
-    if not spec_file.exists():
+    spec = recorded_spec(root)  # spelled as today, whichever version recorded it
+    if spec is None:
         raise FileNotFoundError(f"{root}: no spec.json (not a folder written by advice-gym sweep)")
-    spec = SweepSpec.model_validate(json.loads(spec_file.read_text()))
     conditions: dict[tuple[str, str, str], Condition] = {}
     missing: list[str] = []
     for run in spec.runs(root):

@@ -83,22 +83,20 @@ def iqm_intervals(
     """``(IQM, low, high)`` of each condition's per-seed scores: rliable's interquartile mean
     and its stratified-bootstrap 95% interval.
 
+    Each condition is resampled from the stream's start on its own, so its interval depends
+    on its scores alone: it does not move when other conditions gain runs, and it equals the
+    interval the claims tool computes for the same scores.
+
     Examples:
         >>> out = iqm_intervals({"a": np.array([1.0, 2.0, 3.0, 4.0, 100.0])}, reps=200)
         >>> out["a"][0], out["a"][1] <= 3.0 <= out["a"][2]
         (3.0, True)
+        >>> more = iqm_intervals({"b": np.arange(7.0), "a": np.array([1.0, 2.0, 3.0, 4.0, 100.0])},
+        ...                      reps=200)
+        >>> more["a"] == out["a"]
+        True
     """
-    metrics = require("rliable.metrics", "experiments", "The interquartile mean")
-
-    def aggregate(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.array([metrics.aggregate_iqm(matrix)])
-
-    columns = {k: np.asarray(v, dtype=np.float64)[:, None] for k, v in scores.items()}
-    estimates, intervals = interval_estimates(columns, aggregate, reps)
-    return {
-        k: (float(estimates[k][0]), float(intervals[k][0, 0]), float(intervals[k][1, 0]))
-        for k in scores
-    }
+    return {k: bootstrap(iqm, [np.asarray(v, dtype=np.float64)], reps) for k, v in scores.items()}
 
 
 def probability_of_improvement(
