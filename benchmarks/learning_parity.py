@@ -16,6 +16,10 @@ and ``run.json`` are also copied under ``--into``, where the report is written. 
     python benchmarks/learning_parity.py --report-only --out runs/parity \\
         --into docs/results/learning-parity
 
+``--stack-seeds S`` trains up to ``S`` of our seeds of a task and algorithm in one process,
+their networks stacked (`StackedTrainer`); each run's ``run.json`` then lists the seeds it
+was trained with (``stacked_with_seeds``).
+
 The report gives, per task and algorithm, each library's final return (the mean of the last
 ``--last`` saved policies' evaluations, per seed) as an interquartile mean with a
 stratified-bootstrap 95% confidence interval, and the probability that ours is better
@@ -31,6 +35,7 @@ import multiprocessing
 import shutil
 import time
 import warnings
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -251,6 +256,25 @@ def _write_metrics(run: ParityRun, rows: list[dict[str, float]]) -> None:
     partial.replace(metrics)
 
 
+def _done(run: ParityRun, into: Path) -> bool:
+    """Whether ``run``'s ``metrics.csv`` is in its folder or published under ``into``."""
+    return (run.folder / "metrics.csv").exists() or (run.published(into) / "metrics.csv").exists()
+
+
+def _record(run: ParityRun, train_seconds: float, stacked_with: Sequence[int] = ()) -> None:
+    """Evaluate a trained run's saved policies and write its ``run.json`` and metrics."""
+    rows = evaluate(run, run.saved_policies)
+    info: dict[str, Any] = {
+        "train_seconds": round(train_seconds, 1),
+        "machine": describe_machine(),
+        "hyperparameters": hyperparameters(run.algorithm),
+    }
+    if stacked_with:
+        info["stacked_with_seeds"] = list(stacked_with)
+    (run.folder / "run.json").write_text(json.dumps(info) + "\n")
+    _write_metrics(run, rows)  # last: its presence marks the run done
+
+
 def run_one(run: ParityRun, into: Path) -> str:
     """Train and evaluate one run unless it is done; ``"done"`` or ``"skipped"``.
 
@@ -258,26 +282,66 @@ def run_one(run: ParityRun, into: Path) -> str:
     """
     import torch
 
-    metrics = run.folder / "metrics.csv"
-    if metrics.exists() or (run.published(into) / "metrics.csv").exists():
+    if _done(run, into):
         return "skipped"
     torch.set_num_threads(1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's and MuJoCo's notices; the numbers are the point
         train_seconds = (train_ours if run.library == "ours" else train_sb3)(run)
-    rows = evaluate(run, run.saved_policies)
-    (run.folder / "run.json").write_text(
-        json.dumps(
-            {
-                "train_seconds": round(train_seconds, 1),
-                "machine": describe_machine(),
-                "hyperparameters": hyperparameters(run.algorithm),
-            }
-        )
-        + "\n"
-    )
-    _write_metrics(run, rows)  # last: its presence marks the run done
+    _record(run, train_seconds)
     return "done"
+
+
+def run_stack(runs: Sequence[ParityRun], into: Path) -> str:
+    """Train our runs of one task and algorithm (several seeds) stacked in this process
+    (`StackedTrainer`), then evaluate each as `run_one` does; ``"done"`` or ``"skipped"``.
+
+    Seeds already done are left out. A stack stopped part-way continues each seed alone
+    from its checkpoint, as the stacked trainer does.
+    """
+    import torch
+
+    from advice_gym.algorithms import StackedTrainer
+
+    pending = [run for run in runs if not _done(run, into)]
+    if len(pending) <= 1:
+        return run_one(pending[0] if pending else runs[0], into)
+    if {(r.env_id, r.algorithm, r.library) for r in pending} != {
+        (pending[0].env_id, pending[0].algorithm, "ours")
+    }:
+        raise ValueError("a stack holds our runs of one task and algorithm")
+    torch.set_num_threads(1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        results = StackedTrainer([ours_config(run) for run in pending], []).run()
+    seeds = [run.seed for run in pending]
+    for run, result in zip(pending, results, strict=True):
+        _record(run, result.train_seconds, [s for s in seeds if s != run.seed])
+    return "done"
+
+
+def jobs_of(runs: Sequence[ParityRun], stack_seeds: int) -> list[list[ParityRun]]:
+    """``runs`` as jobs: our seeds of a task and algorithm in groups of up to
+    ``stack_seeds``, SB3's runs alone."""
+    jobs: list[list[ParityRun]] = []
+    open_jobs: dict[tuple[str, str], list[ParityRun]] = {}
+    for run in runs:
+        key = (run.env_id, run.algorithm)
+        job = open_jobs.get(key) if run.library == "ours" else None
+        if job is not None and len(job) < stack_seeds:
+            job.append(run)
+            continue
+        jobs.append([run])
+        if run.library == "ours":
+            open_jobs[key] = jobs[-1]
+    return jobs
+
+
+def _work(job: Sequence[ParityRun], into: Path, reevaluating: bool) -> str:
+    """One job of the pool: ``job``'s runs trained (stacked when several), or re-evaluated."""
+    if reevaluating:
+        return ", ".join(reevaluate(run, into) for run in job)
+    return run_stack(job, into) if len(job) > 1 else run_one(job[0], into)
 
 
 def reevaluate(run: ParityRun, into: Path) -> str:
@@ -506,6 +570,13 @@ def main() -> None:
         type=Path,
         help="where finished runs' results and the report go (default: --out)",
     )
+    parser.add_argument(
+        "--stack-seeds",
+        type=int,
+        default=1,
+        metavar="S",
+        help="train up to S of our seeds of a task and algorithm in one process, stacked",
+    )
     parser.add_argument("--report-only", action="store_true")
     parser.add_argument(
         "--reevaluate",
@@ -535,15 +606,17 @@ def main() -> None:
         start = time.perf_counter()
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=args.jobs, mp_context=context) as pool:
-            work = reevaluate if args.reevaluate else run_one
-            futures = {pool.submit(work, run, into): run for run in runs}
+            futures = {
+                pool.submit(_work, job, into, args.reevaluate): job
+                for job in jobs_of(runs, max(1, args.stack_seeds))
+            }
             for future in as_completed(futures):
-                folder = futures[future].folder
+                folders = ", ".join(str(run.folder) for run in futures[future])
                 try:
-                    print(f"{future.result()}: {folder}", flush=True)
-                except Exception as error:  # one run's failure does not stop the others
-                    failed += 1
-                    print(f"failed: {folder}: {type(error).__name__}: {error}", flush=True)
+                    print(f"{future.result()}: {folders}", flush=True)
+                except Exception as error:  # one job's failure does not stop the others
+                    failed += len(futures[future])
+                    print(f"failed: {folders}: {type(error).__name__}: {error}", flush=True)
                 publish(args.out, into)  # at once, so a stopped sweep keeps what it finished
         print(f"wall time {(time.perf_counter() - start) / 60:.1f} min")
     publish(args.out, into)

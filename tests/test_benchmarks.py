@@ -216,3 +216,43 @@ def test_the_targets_benchmark_judges_each_target():
     assert verdicts[4].endswith("x fewer") and verdicts[5] == "not rerun"
     before, after = (float(x) for x in targets[4][2].split("->"))
     assert before > 0 and after > 0  # CPU-hours of the modern grids, from their specs
+
+
+def test_our_seeds_train_stacked_and_are_recorded_so(tmp_path):
+    benchmark = runpy.run_path(str(SCRIPT), run_name="learning_parity_script")
+    make = benchmark["ParityRun"]
+    runs = [
+        make(env, "td3", library, seed, 1100, 550, 2, tmp_path)
+        for seed in (0, 1, 2)
+        for env in ("Hopper-v5", "Walker2d-v5")
+        for library in ("ours", "sb3")
+    ]
+    jobs = benchmark["jobs_of"](runs, 2)
+    shapes = [(job[0].env_id, job[0].library, [r.seed for r in job]) for job in jobs]
+    assert shapes == [
+        ("Hopper-v5", "ours", [0, 1]),
+        ("Hopper-v5", "sb3", [0]),
+        ("Walker2d-v5", "ours", [0, 1]),
+        ("Walker2d-v5", "sb3", [0]),
+        ("Hopper-v5", "sb3", [1]),
+        ("Walker2d-v5", "sb3", [1]),
+        ("Hopper-v5", "ours", [2]),
+        ("Hopper-v5", "sb3", [2]),
+        ("Walker2d-v5", "ours", [2]),
+        ("Walker2d-v5", "sb3", [2]),
+    ]
+    command = [sys.executable, str(SCRIPT), "--envs", "Pendulum-v1", "--algorithms", "td3"]
+    command += ["--steps", "1100", "--snapshot-every", "550", "--eval-episodes", "2"]
+    command += ["--seeds", "0", "1", "--libraries", "ours", "--jobs", "1", "--last", "1"]
+    command += ["--stack-seeds", "2", "--out", str(tmp_path / "parity")]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("done: ") == 1  # one job, both seeds
+    finals = []
+    for seed, other in ((0, 1), (1, 0)):
+        folder = tmp_path / "parity" / "Pendulum-v1" / "td3" / "ours" / f"seed{seed}"
+        assert json.loads((folder / "run.json").read_text())["stacked_with_seeds"] == [other]
+        finals.append((folder / "metrics.csv").read_text())
+    assert finals[0] != finals[1]  # each seed its own run
+    again = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert again.stdout.count("skipped: ") == 1  # finished seeds are not trained again
