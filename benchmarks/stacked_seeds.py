@@ -74,6 +74,11 @@ def worker(job: tuple[str, str, int, int, int]) -> float:
     stacked = seeds > 1
     whole = _ours_seconds(method, algorithm, seeds, warmup + steps, warmup, stacked)
     random_part = _ours_seconds(method, algorithm, seeds, warmup, warmup, stacked)
+    if whole <= random_part:
+        raise RuntimeError(
+            f"{method} with {seeds} seed(s): {steps} steps with updates took no measurable "
+            "time beside the noise of the random ones; time more --steps"
+        )
     return seeds * steps / (whole - random_part)
 
 

@@ -201,7 +201,7 @@ def test_the_stacked_seeds_benchmark_prints_its_table():
 
 def test_the_targets_benchmark_judges_each_target():
     script = SCRIPT.parent / "targets.py"
-    command = [sys.executable, str(script), "--steps", "5", "--warmup", "300", "--updates", "3"]
+    command = [sys.executable, str(script), "--steps", "60", "--warmup", "300", "--updates", "3"]
     done = subprocess.run(command, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr
     tables = [line for line in done.stdout.splitlines() if line.startswith("| ")]
