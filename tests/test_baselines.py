@@ -205,3 +205,23 @@ def test_cli_trains_the_baselines_on_a_dm_control_task(tmp_path, method):
         ]
     )
     assert code == 0
+
+
+def test_an_rpl_checkpoint_of_the_earlier_layout_loads():
+    """RPL's residual once kept its scale as ``half_range``; such a state still loads."""
+    import torch
+
+    from advice_gym.algorithms.composed import ResidualActor
+
+    space = gym.spaces.Box(-2.0, 2.0, (1,), np.float32)
+    actor = ResidualActor(3, space, (8,))
+    with torch.no_grad():
+        for parameter in actor.parameters():
+            parameter.normal_()
+    old = {k: v for k, v in actor.state_dict().items() if not k.startswith("action_")}
+    old["half_range"] = torch.tensor([2.0])
+    loaded = ResidualActor(3, space, (8,))
+    loaded.load_state_dict(old)
+    x = torch.randn(5, 3)
+    torch.testing.assert_close(loaded(x), actor(x), rtol=0, atol=0)
+    assert float(loaded.action_bias) == 0.0 and float(loaded.action_scale) == 2.0
