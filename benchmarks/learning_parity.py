@@ -296,8 +296,8 @@ def run_stack(runs: Sequence[ParityRun], into: Path) -> str:
     """Train our runs of one task and algorithm (several seeds) stacked in this process
     (`StackedTrainer`), then evaluate each as `run_one` does; ``"done"`` or ``"skipped"``.
 
-    Seeds already done are left out. A stack stopped part-way continues each seed alone
-    from its checkpoint, as the stacked trainer does.
+    Seeds already done are left out; a job with one run left is `run_one`. A stack stopped
+    part-way continues each seed alone from its checkpoint, as the stacked trainer does.
     """
     import torch
 
@@ -341,7 +341,7 @@ def _work(job: Sequence[ParityRun], into: Path, reevaluating: bool) -> str:
     """One job of the pool: ``job``'s runs trained (stacked when several), or re-evaluated."""
     if reevaluating:
         return ", ".join(reevaluate(run, into) for run in job)
-    return run_stack(job, into) if len(job) > 1 else run_one(job[0], into)
+    return run_stack(job, into)
 
 
 def reevaluate(run: ParityRun, into: Path) -> str:
