@@ -115,6 +115,8 @@ def test_the_state_dict_restores_the_gate_exactly():
 def test_the_gate_serves_only_methods_that_select_advice():
     with pytest.raises(ConfigError, match=r"advice\.gate: method 'rpl' selects no advice"):
         resolve(load_config(overrides={"advice.method": "rpl", "advice.gate": {}}).advice)
+    with pytest.raises(ConfigError, match=r"advice\.gate: method 'jsrl' selects no advice"):
+        resolve(load_config(overrides={"advice.method": "jsrl", "advice.gate": {}}).advice)
     assert resolve(load_config(overrides={"advice.gate": {"probe": 0.5}}).advice).name == "lea-v"
 
 

@@ -166,6 +166,65 @@ def test_jsrl_hands_the_first_h_steps_of_each_episode_to_the_guide(tmp_path):
     assert np.all(stored[:40] == 1.5) and np.all(stored[200:240] == 1.5)  # the guide's, stored
 
 
+@pytest.mark.parametrize("judge", ["student", "combined"])
+def test_jsrl_scores_the_combined_policy_and_its_judge_moves_the_curriculum(tmp_path, judge):
+    guide = CallableAdvisor(lambda obs: np.full((len(obs), 1), 1.5), name="guide")
+    config = load_config(
+        overrides={
+            "env_id": "Pendulum-v1",
+            "advice.method": "jsrl",
+            "advice.options": {"max_horizon": 40, "stages": 4, "judge": judge, "tolerance": 0.1},
+            "agent.hidden_sizes": [16],
+            "agent.batch_size": 32,
+            "agent.warmup_steps": 0,
+            "total_steps": 1600,
+            "eval_every": 200,
+            "eval_episodes": 2,
+            "out_dir": str(tmp_path),
+            "progress": False,
+            "tensorboard": False,
+        }
+    )
+    Trainer(config, [guide]).run()
+    rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
+    # the combined policy: the guide for the first h steps of each 200-step episode, where h is
+    # the horizon in force at that evaluation (the one the row before logged)
+    horizons = [40.0] + [float(r["jsrl_horizon"]) for r in rows[:-1]]
+    shares = [float(r["eval_guided_advice_share"]) for r in rows]
+    assert shares == pytest.approx([h / 200 for h in horizons])
+    # the curriculum, replayed by hand: it follows the judged returns and not the others
+    logged = [float(r["jsrl_horizon"]) for r in rows]
+    judged, other = "eval_return", "eval_return_guided"
+    if judge == "combined":
+        judged, other = other, judged
+    assert logged == _curriculum([float(r[judged]) for r in rows], 40, 4, 0.1)
+    assert logged != _curriculum([float(r[other]) for r in rows], 40, 4, 0.1)
+
+
+def _curriculum(returns: list[float], largest: int, stages: int, tolerance: float) -> list[float]:
+    """JSRL's horizons after each evaluation, by hand."""
+    best, stage, horizons = -np.inf, 0, []
+    for value in returns:
+        if best == -np.inf:
+            best = value
+        elif value >= best - tolerance * abs(best):
+            stage = min(stage + 1, stages)
+        best = max(best, value)
+        horizons.append(largest * (stages - stage) / stages)
+    return horizons
+
+
+def test_jsrl_judged_on_the_combined_policy_needs_its_return():
+    agent = JSRL(
+        3,
+        PENDULUM.action_space,
+        AgentConfig(hidden_sizes=(8,)),
+        options=JSRLOptions(max_horizon=100, judge="combined"),
+    )
+    with pytest.raises(ValueError, match="needs the combined policy's return"):
+        agent.after_evaluation(-500.0)
+
+
 def test_jsrl_random_horizons_and_its_state_in_checkpoints():
     options = JSRLOptions(strategy="random", max_horizon=50)
     agent = JSRL(3, PENDULUM.action_space, AgentConfig(hidden_sizes=(8,)), options=options)

@@ -7,9 +7,11 @@ limit (or ``max_horizon``) down to 0. With the ``curriculum`` strategy it steps 
 evaluation of the student alone whose return reaches the best so far, less ``tolerance`` times
 its size; with ``random``, each episode draws ``h`` uniformly below the largest value.
 
-The library ``jumpstart-rl`` judges the curriculum by evaluations of the combined policy (guide,
-then student) at the current ``h``; here the trainer's evaluations of the student alone decide,
-which costs no extra episodes.
+Each evaluation scores two policies: the student alone (the headline, ``eval_return``) and
+the combined one, the guide for the first ``h`` steps of each episode and the student's
+deterministic action after (``eval_return_guided``, at the current ``h``). Which of the two
+moves the curriculum is the ``judge`` option: ``student`` (the default), or ``combined``, the
+rule of the library ``jumpstart-rl``, whose evaluations score the combined policy.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from advice_gym.algorithms.common.config import AdviceConfig, AgentConfig
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import NO_ACTION, GuidedEnv
 
-__all__ = ["JSRL", "JSRLOptions", "jsrl_act"]
+__all__ = ["JSRL", "JSRLOptions", "jsrl_act", "jsrl_choice"]
 
 DEFAULT_HORIZON = 1000
 """``h``'s first value when neither ``max_horizon`` nor the task's time limit says one."""
@@ -39,6 +41,8 @@ class JSRLOptions(BaseModel):
         max_horizon: the largest ``h``; ``None``: the task's time limit.
         tolerance: ``curriculum``: step down when an evaluation reaches
             ``best - tolerance * |best|``.
+        judge: ``curriculum``: whose evaluation returns decide the steps, ``student`` (the
+            student alone) or ``combined`` (the guide for ``h`` steps, then the student).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -47,6 +51,7 @@ class JSRLOptions(BaseModel):
     stages: int = Field(10, ge=1)
     max_horizon: int | None = Field(None, ge=1)
     tolerance: float = Field(0.05, ge=0.0)
+    judge: Literal["student", "combined"] = "student"
 
 
 class JSRL(TD3):
@@ -60,6 +65,13 @@ class JSRL(TD3):
         ([200, 150, 100, 50, 0], 200)
         >>> [agent.after_evaluation(r)["jsrl_horizon"] for r in (-900, -950, -800, -700)]
         [200.0, 200.0, 150.0, 100.0]
+
+        Judged on the combined policy, the curriculum reads the second return:
+
+        >>> agent = JSRL(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(8,)),
+        ...              options=JSRLOptions(stages=4, max_horizon=200, judge="combined"))
+        >>> [agent.after_evaluation(-900, guided)["jsrl_horizon"] for guided in (-300, -250)]
+        [200.0, 150.0]
     """
 
     def __init__(
@@ -98,14 +110,26 @@ class JSRL(TD3):
             return int(rng.integers(0, self.max_horizon))
         return self.horizon
 
-    def after_evaluation(self, student_return: float) -> dict[str, float]:
-        """The curriculum's step: down one stage when the return reaches the tolerated best."""
+    def after_evaluation(
+        self, student_return: float, guided_return: float | None = None
+    ) -> dict[str, float]:
+        """The curriculum's step: down one stage when the judged return (``judge``) reaches
+        the tolerated best.
+
+        Raises:
+            ValueError: ``judge`` is ``combined`` and no combined return was measured.
+        """
         if self.options.strategy == "curriculum":
+            judged = student_return
+            if self.options.judge == "combined":
+                if guided_return is None:
+                    raise ValueError("judge 'combined' needs the combined policy's return")
+                judged = guided_return
             if self.best == -np.inf:
-                self.best = student_return
-            elif student_return >= self.best - self.options.tolerance * abs(self.best):
+                self.best = judged
+            elif judged >= self.best - self.options.tolerance * abs(self.best):
                 self.stage = min(self.stage + 1, self.options.stages)
-            self.best = max(self.best, student_return)
+            self.best = max(self.best, judged)
         return {"jsrl_horizon": float(self.horizon)}
 
     def extra_state(self) -> dict[str, Any]:
@@ -136,3 +160,12 @@ def jsrl_act(
             guided.commit(0, steps=h)
             return np.zeros(agent.act_size, np.float32)  # the wrapper executes the guide
     return agent.act(obs, rng)
+
+
+def jsrl_choice(
+    agent: TD3, obs: np.ndarray, info: dict[str, Any], advice: AdviceConfig, student: np.ndarray
+) -> int:
+    """JSRL's combined policy at test time: the guide (advisor 0) for the first ``h`` steps of
+    the episode (``info["episode_step"]`` counts them), the student after."""
+    horizon = agent.horizon if isinstance(agent, JSRL) else 0
+    return 0 if int(info["episode_step"]) < horizon else len(info["advice"])

@@ -31,7 +31,7 @@ from advice_gym.algorithms.common.config import (
 from advice_gym.algorithms.common.networks import Actor
 from advice_gym.algorithms.composed import A2T, RPL, composed_act
 from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act
-from advice_gym.algorithms.jsrl import JSRL, JSRLOptions, jsrl_act
+from advice_gym.algorithms.jsrl import JSRL, JSRLOptions, jsrl_act, jsrl_choice
 from advice_gym.algorithms.lea import (
     LEAP,
     LEAV,
@@ -171,6 +171,8 @@ class Method:
         guided_choice: how the guided policy picks at test time (no noise, no exploration):
             ``choice(agent, obs, info, advice_config, student_action) -> index``, ``K`` for the
             student. Evaluations then score the guided policy too, beside the student alone.
+        selects_advice: it chooses among the advisors by their worth at every step (eq. 5,
+            IBRL's rule), so the advisor gate (``advice.gate``) can serve it.
     """
 
     name: str
@@ -189,6 +191,7 @@ class Method:
     prepare: Callable[[TD3, Sequence[Advisor], AdviceConfig], None] | None = None
     options: type[BaseModel] | None = None
     guided_choice: GuidedChoice | None = None
+    selects_advice: bool = False
     former_keys: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -301,8 +304,8 @@ def resolve(advice: AdviceConfig) -> Method:
         method.parse_options(advice)
     except ValueError as error:
         raise ConfigError(str(error)) from None
-    if advice.gate is not None and method.guided_choice is None:
-        selecting = ", ".join(m.name for m in METHODS.values() if m.guided_choice is not None)
+    if advice.gate is not None and not method.selects_advice:
+        selecting = ", ".join(m.name for m in METHODS.values() if m.selects_advice)
         raise ConfigError(
             f"advice.gate: method {method.name!r} selects no advice to gate (the gate serves "
             f"{selecting})"
@@ -405,6 +408,7 @@ register_method(
         learner_options=options_to_learner,
         options=LEAVOptions,
         guided_choice=lea_choice,
+        selects_advice=True,
         former_keys={"selection_critic": "selection_critic"},
     )
 )
@@ -422,6 +426,7 @@ register_method(
         learner_options=options_to_learner,
         options=LEAPOptions,
         guided_choice=lea_choice,
+        selects_advice=True,
         former_keys={"beta_a": "beta_a", "selection_critic": "selection_critic"},
     )
 )
@@ -478,13 +483,14 @@ register_method(
         learner_options=options_to_learner,
         options=IBRLOptions,
         guided_choice=ibrl_choice,
+        selects_advice=True,
     )
 )
 register_method(
     Method(
         "jsrl",
         "JSRL: the advisor acts for the first h steps of each episode, h shrinking on a "
-        "curriculum (advice.options: strategy, stages, tolerance)",
+        "curriculum (advice.options: strategy, stages, tolerance, judge)",
         JSRL,
         act=jsrl_act,
         uses_advisors=True,
@@ -494,5 +500,6 @@ register_method(
         max_advisors=1,
         learner_options=options_to_learner,
         options=JSRLOptions,
+        guided_choice=jsrl_choice,
     )
 )

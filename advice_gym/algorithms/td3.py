@@ -349,9 +349,12 @@ class TD3:
         seed), and what to log beside it."""
         return -self.policy_value(obs, self.actor(obs)).mean(dim=-1), {}
 
-    def after_evaluation(self, student_return: float) -> dict[str, float]:
-        """Called after each evaluation of the student with its mean return; what it returns
-        is logged with it (a hook for curricula such as JSRL's)."""
+    def after_evaluation(
+        self, student_return: float, guided_return: float | None = None
+    ) -> dict[str, float]:
+        """Called after each evaluation with the student's mean return, and the guided
+        policy's where the method has one; what it returns is logged with them (a hook for
+        curricula such as JSRL's)."""
         return {}
 
     def extra_state(self) -> dict[str, Any]:

@@ -115,8 +115,9 @@ def evaluate_guided(
 ) -> tuple[list[float], float]:
     """Returns of the guided policy: at every step ``choose(obs, info, mu(s))`` picks among the
     advice and the student's deterministic action, and the pick acts for that step (IBRL's
-    protocol, for a user who keeps the advisors at deployment). Episodes start as `evaluate`'s
-    with the same ``seed``.
+    protocol, for a user who keeps the advisors at deployment). ``info`` also holds
+    ``episode_step``, the steps of the episode taken before this one. Episodes start as
+    `evaluate`'s with the same ``seed``.
 
     Returns:
         The returns, and the share of steps an advisor acted.
@@ -124,10 +125,11 @@ def evaluate_guided(
     returns, advised, steps = [], 0, 0
     for episode in range(episodes):
         obs, info = env.reset(seed=_seed(seed, episode))
-        total, done = 0.0, False
+        total, done, t = 0.0, False, 0
         while not done:
             student = agent.act(obs)
-            k = choose(obs, info, student)
+            k = choose(obs, {**info, "episode_step": t}, student)
+            t += 1
             if k < env.num_advisors:
                 env.commit(k, steps=1)
             obs, reward, terminated, truncated, info = env.step(student)
@@ -610,7 +612,7 @@ class Trainer:
             row["eval_value_critic"] = round(check.critic, 4)
             row["eval_value_actual"] = round(check.actual, 4)
         row.update({key: round(value, 6) for key, value in metrics.items()})
-        row.update(self.agent.after_evaluation(self.last_return))
+        row.update(self.agent.after_evaluation(self.last_return, row.get("eval_return_guided")))
         if self.gate is not None:
             row.update(self.gate.window_metrics(int(self.window.sum())))
         for name, share in zip([*self.names, "student"], window, strict=True):
