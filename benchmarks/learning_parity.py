@@ -395,6 +395,33 @@ def _read(folder: Path, column: str = "eval_return") -> tuple[np.ndarray, np.nda
     )
 
 
+def parity_verdicts(into: Path, algorithm: str = "td3", last: int = 3) -> dict[str, str]:
+    """Per task of ``into``: whether our IQM lies inside SB3's 95% interval, from the finals of
+    the runs published there, as the report computes them (``"-"`` where a side is missing).
+
+    Examples:
+        >>> parity_verdicts(Path("/nonexistent"))
+        {}
+    """
+    from adapters.sweeps.statistics import iqm_intervals
+
+    finals: dict[str, dict[str, list[float]]] = {}
+    for metrics in sorted(into.glob(f"*/{algorithm}/*/seed*/metrics.csv")):
+        env_id, _, library = metrics.parts[-5:-2]
+        _, returns = _read(metrics.parent)
+        finals.setdefault(env_id, {}).setdefault(library, []).append(float(returns[-last:].mean()))
+    verdicts = {}
+    for env_id, per_library in sorted(finals.items()):
+        if set(per_library) != set(LIBRARIES):
+            verdicts[env_id] = "-"
+            continue
+        intervals = iqm_intervals({lib: np.array(v) for lib, v in per_library.items()})
+        ours, (_, low, high) = intervals["ours"][0], intervals["sb3"]
+        inside = low <= ours <= high
+        verdicts[env_id] = f"{ours:.0f} {'inside' if inside else 'outside'} [{low:.0f}, {high:.0f}]"
+    return verdicts
+
+
 def report(into: Path, last: int) -> Path:
     """Write ``report.md`` and ``curves.png`` into ``into`` from the runs published there."""
     from adapters.sweeps.statistics import iqm_intervals, probability_of_improvement

@@ -10,8 +10,10 @@
    divided by each method's measured rate per process (one core), one seed per process
    (before) and 5 stacked seeds per process where the method stacks (after). Hopper-v5
    rates for every task, evaluations aside. A figure, not a pass/fail target.
-4. Learning unchanged on the new trainer (the learning-parity sweep rerun, hours of CPU): not
-   measured here; the table says so.
+4. Learning unchanged on the new trainer: read from the committed stacked rerun of the
+   learning-parity benchmark (``docs/results/learning-parity-stacked``, hours of CPU, not rerun
+   here): per task, our IQM against the interval of SB3's runs; met when it lies inside it on
+   every task.
 
 Usage: ``python benchmarks/targets.py [--steps 300] [--warmup 500] [--updates 100]``
 """
@@ -34,6 +36,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import torch
+from learning_parity import parity_verdicts
 from stacked_seeds import worker
 from train_throughput import ddpg_update_macs, matmul_rate
 from update_variants import filled_buffer
@@ -43,7 +46,9 @@ from adapters.sweeps.spec import load_spec
 from advice_gym.algorithms import TD3, AgentConfig, TrainConfig, load_config
 from advice_gym.algorithms.stacked_trainer import stackable
 
-SPECS = Path(__file__).resolve().parent.parent / "experiments" / "modern"
+ROOT = Path(__file__).resolve().parent.parent
+SPECS = ROOT / "experiments" / "modern"
+PARITY = ROOT / "docs" / "results" / "learning-parity-stacked"
 STACK = 5
 
 
@@ -180,8 +185,20 @@ def main() -> None:
             f"{before / after:.2f}x fewer",
         )
     )
+    parity = parity_verdicts(PARITY)
+    if any(" outside " in v for v in parity.values()):
+        parity_verdict = "not met"
+    elif parity and all(" inside " in v for v in parity.values()):
+        parity_verdict = "met"
+    else:
+        parity_verdict = "not rerun"  # on some task, one side has no runs yet
     rows.append(
-        ("4. learning parity on the new trainer", "inside SB3's interval", "-", "not rerun")
+        (
+            "4. learning parity on the new trainer, TD3 (IQM vs SB3's interval)",
+            "inside SB3's interval",
+            "; ".join(f"{env}: {v}" for env, v in parity.items()) or "-",
+            parity_verdict,
+        )
     )
 
     print(

@@ -213,7 +213,8 @@ def test_the_targets_benchmark_judges_each_target():
     assert [t[0].strip()[:2] for t in targets] == ["1.", "1.", "2.", "2.", "3.", "4."]
     verdicts = [t[3].strip() for t in targets]
     assert all(v in {"met", "not met"} for v in verdicts[:4])
-    assert verdicts[4].endswith("x fewer") and verdicts[5] == "not rerun"
+    assert verdicts[4].endswith("x fewer") and verdicts[5] in {"met", "not met"}
+    assert "Hopper-v5: 290 outside [302, 514]" in targets[5][2]  # the committed stacked rerun
     before, after = (float(x) for x in targets[4][2].split("->"))
     assert before > 0 and after > 0  # CPU-hours of the modern grids, from their specs
 
