@@ -127,6 +127,28 @@ def test_ibrl_acts_with_the_advisor_for_one_step_when_the_critic_prefers_it(advi
     assert env.committed_advisor is None  # one step only
 
 
+def _short_run(
+    out_dir, method: str, steps: int, eval_every: int, eval_episodes: int, *, warmup: int, **more
+):
+    """A short Pendulum-v1 run of ``method``: 16-unit networks, batches of 32."""
+    return load_config(
+        overrides={
+            "env_id": "Pendulum-v1",
+            "advice.method": method,
+            "agent.hidden_sizes": [16],
+            "agent.batch_size": 32,
+            "agent.warmup_steps": warmup,
+            "total_steps": steps,
+            "eval_every": eval_every,
+            "eval_episodes": eval_episodes,
+            "out_dir": str(out_dir),
+            "progress": False,
+            "tensorboard": False,
+            **more,
+        }
+    )
+
+
 def test_commit_for_a_number_of_steps():
     advisor = CallableAdvisor(lambda obs: np.zeros((len(obs), 1)), name="zero")
     env = GuidedEnv(gym.make("Pendulum-v1"), [advisor], commitment=5)
@@ -140,22 +162,8 @@ def test_commit_for_a_number_of_steps():
 
 def test_jsrl_hands_the_first_h_steps_of_each_episode_to_the_guide(tmp_path):
     guide = CallableAdvisor(lambda obs: np.full((len(obs), 1), 1.5), name="guide")
-    config = load_config(
-        overrides={
-            "env_id": "Pendulum-v1",
-            "advice.method": "jsrl",
-            "advice.options": {"max_horizon": 40, "stages": 4},
-            "agent.hidden_sizes": [16],
-            "agent.batch_size": 32,
-            "agent.warmup_steps": 0,
-            "total_steps": 400,
-            "eval_every": 400,
-            "eval_episodes": 1,
-            "out_dir": str(tmp_path),
-            "progress": False,
-            "tensorboard": False,
-        }
-    )
+    options = {"max_horizon": 40, "stages": 4}
+    config = _short_run(tmp_path, "jsrl", 400, 400, 1, warmup=0, **{"advice.options": options})
     trainer = Trainer(config, [guide])
     assert trainer.names == ["guide"]  # no random advisor beside the guide
     trainer.run()
@@ -169,22 +177,8 @@ def test_jsrl_hands_the_first_h_steps_of_each_episode_to_the_guide(tmp_path):
 @pytest.mark.parametrize("judge", ["student", "combined"])
 def test_jsrl_scores_the_combined_policy_and_its_judge_moves_the_curriculum(tmp_path, judge):
     guide = CallableAdvisor(lambda obs: np.full((len(obs), 1), 1.5), name="guide")
-    config = load_config(
-        overrides={
-            "env_id": "Pendulum-v1",
-            "advice.method": "jsrl",
-            "advice.options": {"max_horizon": 40, "stages": 4, "judge": judge, "tolerance": 0.1},
-            "agent.hidden_sizes": [16],
-            "agent.batch_size": 32,
-            "agent.warmup_steps": 0,
-            "total_steps": 1600,
-            "eval_every": 200,
-            "eval_episodes": 2,
-            "out_dir": str(tmp_path),
-            "progress": False,
-            "tensorboard": False,
-        }
-    )
+    options = {"max_horizon": 40, "stages": 4, "judge": judge, "tolerance": 0.1}
+    config = _short_run(tmp_path, "jsrl", 1600, 200, 2, warmup=0, **{"advice.options": options})
     Trainer(config, [guide]).run()
     rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
     # the combined policy: the guide for the first h steps of each 200-step episode, where h is
@@ -277,21 +271,7 @@ def test_lea_v_soft_selection_draws_from_softmax_of_the_values():
 @pytest.mark.parametrize("method", ["lea-v", "ibrl"])
 def test_evaluations_score_the_guided_policy_beside_the_student(tmp_path, method):
     push = CallableAdvisor(lambda obs: np.full((len(obs), 1), 2.0), name="push")
-    config = load_config(
-        overrides={
-            "env_id": "Pendulum-v1",
-            "advice.method": method,
-            "agent.hidden_sizes": [16],
-            "agent.batch_size": 32,
-            "agent.warmup_steps": 100,
-            "total_steps": 400,
-            "eval_every": 200,
-            "eval_episodes": 1,
-            "out_dir": str(tmp_path),
-            "progress": False,
-            "tensorboard": False,
-        }
-    )
+    config = _short_run(tmp_path, method, 400, 200, 1, warmup=100)
     Trainer(config, [push]).run()
     rows = list(csv.DictReader((tmp_path / "metrics.csv").open()))
     assert len(rows) == 2
