@@ -257,3 +257,40 @@ def test_our_seeds_train_stacked_and_are_recorded_so(tmp_path):
     assert finals[0] != finals[1]  # each seed its own run
     again = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert again.stdout.count("skipped: ") == 1  # finished seeds are not trained again
+
+
+def test_the_hand_written_update_equals_autograds():
+    torch = pytest.importorskip("torch")
+    import gymnasium as gym
+    import numpy as np
+
+    from advice_gym.algorithms import TD3, AgentConfig
+
+    threads = torch.get_num_threads()
+    try:
+        variants = runpy.run_path(str(SCRIPT.parent / "update_variants.py"), run_name="variants")
+    finally:
+        torch.set_num_threads(threads)  # the script runs on one thread; the suite goes on
+    rng = np.random.default_rng(3)
+    buffer = variants["filled_buffer"](rng, 1000)
+    space = gym.spaces.Box(-1.0, 1.0, (3,))
+    torch.manual_seed(0)
+    eager = TD3(11, space, AgentConfig(hidden_sizes=(64, 64)))
+    torch.manual_seed(0)
+    by_hand = TD3(11, space, AgentConfig(hidden_sizes=(64, 64)))
+    update = variants["handwritten_update"](by_hand, rows=32)
+    initial = eager.actor.net[0].weight.detach().clone()
+    for _ in range(5):
+        batch = buffer.sample(32, rng)
+        metrics = eager.update(batch)
+        critic_loss, actor_loss = update(batch)
+        assert critic_loss == pytest.approx(metrics["critic_loss"], rel=1e-5)
+        assert actor_loss == pytest.approx(metrics["actor_loss"], rel=1e-5)
+    assert by_hand.updates == eager.updates == 5
+    for name in ("actor", "critic", "actor_target", "critic_target"):
+        ours, theirs = getattr(by_hand, name).state_dict(), getattr(eager, name).state_dict()
+        for key, value in theirs.items():
+            torch.testing.assert_close(ours[key], value, rtol=1e-5, atol=1e-5)
+    assert not torch.equal(eager.actor.net[0].weight, initial)  # the updates moved it
+    with pytest.raises(ValueError, match="DDPG's"):
+        variants["handwritten_update"](TD3(11, space, AgentConfig(algorithm="td3")))
