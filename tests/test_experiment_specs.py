@@ -187,3 +187,20 @@ def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path,
             method, _, variant = side.split("/")
             assert method in METHODS, side
             assert side in conditions or variant != "default", side  # only variants to come
+
+
+def test_the_exploration_spec_shares_its_default_runs_with_the_advisor_quality_spec(tmp_path):
+    """Its "default" conditions are copied from the advisor-quality folder: the copies are
+    valid only while each has the configuration this spec would train."""
+    from advice_gym.algorithms import load_config
+    from advice_gym.algorithms.methods import canonical_dump
+
+    exploration = load_spec(EXPERIMENTS / "modern" / "exploration-hopper.yaml")
+    quality = load_spec(EXPERIMENTS / "modern" / "advisor-quality-hopper.yaml")
+    theirs = {r.id: r for r in quality.runs(tmp_path)}
+    shared = [r for r in exploration.runs(tmp_path) if r.variant == "default"]
+    assert len(shared) == 15 and all(r.id in theirs for r in shared)
+    for run in shared:
+        ours = load_config(overrides=run.config_overrides(exploration.base))
+        made = load_config(overrides=theirs[run.id].config_overrides(quality.base))
+        assert canonical_dump(ours) == canonical_dump(made), run.id
