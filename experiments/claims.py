@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from adapters.sweeps.record import recorded_spec
+from adapters.sweeps.report import ACTUAL, CRITIC, Q_MEAN, load_conditions
 from adapters.sweeps.spec import Claim
 from adapters.sweeps.verdicts import Scores, Verdict, judge_claims
 from advice_gym.zoo import read_manifest
@@ -166,33 +167,22 @@ def critic_values(root: Path) -> list[tuple[str, str, float, float, float, float
     ``eval_value_actual``: the discounted returns collected from them); ``nan`` for runs made
     before the trainer logged them.
     """
-    import csv
-
-    def median_of(values: list[float]) -> float:
-        return float(np.median(values)) if values else float("nan")
-
     rows = []
     for folder in sorted(p for p in root.iterdir() if (p / "spec.json").exists()):
-        spec = recorded_spec(folder)
-        assert spec is not None
-        scores = Scores.load(spec, folder)
-        for label in scores.curves:
-            q_values: list[float] = []
-            checks: dict[str, list[float]] = {"eval_value_critic": [], "eval_value_actual": []}
-            for metrics in sorted((folder / label).glob("seed*/metrics.csv")):
-                with metrics.open() as handle:
-                    evaluations = list(csv.DictReader(handle))
-                last = [r for r in evaluations if r.get("q_mean")]
-                if last:
-                    q_values.append(float(last[-1]["q_mean"]))
-                for column, found in checks.items():
-                    tail = [float(r[column]) for r in evaluations if r.get(column)]
-                    if tail:
-                        found.append(float(np.mean(tail[-spec.last_evaluations :])))
-            if q_values:
-                final = float(np.median(scores.score(label)))
-                critic, actual = (median_of(v) for v in checks.values())
-                rows.append((folder.name, label, float(np.median(q_values)), final, critic, actual))
+        spec, conditions, _ = load_conditions(folder)
+        for cond in conditions:
+            q_values = cond.check_finals(Q_MEAN, 1)  # each seed's last logged value
+            if not q_values.size:
+                continue
+            final = float(np.median(cond.finals(spec.last_evaluations)))
+            critic, actual = (
+                cond.check_finals(column, spec.last_evaluations) for column in (CRITIC, ACTUAL)
+            )
+            q_at, collected = (
+                float(np.median(v)) if v.size else float("nan") for v in (critic, actual)
+            )
+            label = "/".join((cond.method, cond.library, cond.variant))
+            rows.append((folder.name, label, float(np.median(q_values)), final, q_at, collected))
     return rows
 
 

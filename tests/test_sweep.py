@@ -331,10 +331,12 @@ def test_bootstrap_intervals_are_remade_exactly_and_leave_numpys_stream_alone():
 RESULTS = Path(__file__).resolve().parent.parent / "docs" / "results"
 
 
-def _table_rows(report: Path) -> dict[str, str]:
-    """The report's rows of its main table, by method and library."""
-    rows = [line for line in report.read_text().splitlines() if line.startswith("| ")]
-    return {"|".join(line.split("|")[1:3]): line for line in rows[2:] if line.count("|") > 8}
+def _table_rows(report: Path, table: str = "table") -> dict[str, str]:
+    """The report's rows of one of its tables (``table`` or ``checks``), by method and library."""
+    text = report.read_text()
+    start, end = f"<!-- --8<-- [start:{table}] -->", f"<!-- --8<-- [end:{table}] -->"
+    rows = text[text.index(start) : text.index(end)].splitlines()[3:]
+    return {"|".join(line.split("|")[1:3]): line for line in rows}
 
 
 def test_a_folder_recorded_by_an_earlier_version_still_reports(tmp_path):
@@ -363,3 +365,39 @@ def test_a_conditions_interval_does_not_move_when_another_condition_gains_seeds(
     fewer = _table_rows(write_report(folder))
     changed = {key for key in whole if whole[key] != fewer.get(key)}
     assert changed == {" lea-v | random-only "}
+
+
+def test_the_report_gives_the_guided_policy_and_the_critic_check_per_condition(tmp_path):
+    """Each seed's mean of its last 3 logged values; the guided IQM over the seeds that logged
+    it, and the critic's columns as medians over seeds, as computed here by hand."""
+    from adapters.sweeps.record import record_spec
+    from adapters.sweeps.report import write_report
+    from adapters.sweeps.spec import SweepSpec
+
+    spec = SweepSpec(
+        name="checks",
+        methods=("none", "lea-v"),
+        libraries={"strong": ({"format": "random"},)},
+        seeds=(0, 1, 2, 3, 4),
+        last_evaluations=3,
+    )
+    record_spec(spec, tmp_path, 10)
+    for run in spec.runs(tmp_path):
+        run.folder.mkdir(parents=True)
+        s = run.seed
+        lines = ["step,eval_return,eval_return_guided,eval_value_critic,eval_value_actual,q_mean"]
+        for i in range(1, 6):
+            guided = "" if run.method == "none" or i == 1 else str(100.0 * i + s)
+            critic, actual = 10.0 * (s + 1) * i, 5.0 * (s + 1) * i  # last 3: i = 3, 4, 5
+            lines.append(f"{1000 * i},{50.0 * i},{guided},{critic},{actual},{7.0 + s + i}")
+        (run.folder / "metrics.csv").write_text("\n".join(lines) + "\n")
+    rows = _table_rows(write_report(tmp_path, reps=200), "checks")
+    cells = {key: [c.strip() for c in row.split("|")[3:-1]] for key, row in rows.items()}
+    # guided, seed s: mean of 300 + s, 400 + s, 500 + s = 400 + s; the IQM of 400..404 is 402
+    assert cells[" lea-v | strong "][:2] == ["5", "402.0 ± 1.4"]
+    assert cells[" lea-v | strong "][2].startswith("402.0 [")
+    assert cells[" none | no-advice "][:3] == ["-", "-", "-"]
+    # critic, seed s: mean of 10 (s + 1) * (3, 4, 5) = 40 (s + 1), median over s = 120;
+    # collected 20 (s + 1), median 60
+    for key in (" lea-v | strong ", " none | no-advice "):
+        assert cells[key][3:] == ["120.0", "60.0", "2.00"]

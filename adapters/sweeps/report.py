@@ -53,6 +53,7 @@ class Condition:
     returns: list[NDArray[np.float64]] = field(default_factory=list)  # one array per seed
     usage: list[dict[str, NDArray[np.float64]]] = field(default_factory=list)
     gated: list[dict[str, NDArray[np.float64]]] = field(default_factory=list)  # the gate's
+    checks: list[dict[str, NDArray[np.float64]]] = field(default_factory=list)  # `CHECKS`
 
     @property
     def label(self) -> str:
@@ -62,6 +63,12 @@ class Condition:
     def finals(self, last: int) -> NDArray[np.float64]:
         """Each seed's final performance: the mean of its last ``last`` evaluations."""
         return np.array([r[-last:].mean() for r in self.returns])
+
+    def check_finals(self, column: str, last: int) -> NDArray[np.float64]:
+        """Each seed's mean of its last ``last`` logged values of ``column`` (one of `CHECKS`),
+        for the seeds that logged it."""
+        tails = [s[column][np.isfinite(s[column])][-last:] for s in self.checks if column in s]
+        return np.array([t.mean() for t in tails if t.size], dtype=np.float64)
 
     def aligned(self) -> NDArray[np.float64]:
         """``(seeds, evaluations)``, cut to the evaluations every seed has."""
@@ -76,7 +83,7 @@ def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
     return {
         key: np.array([float(row.get(key) or "nan") for row in rows], dtype=np.float64)
         for key in columns
-        if key == "step" or key == "eval_return" or key.startswith(("acted_", "gated_"))
+        if key in ("step", "eval_return", *CHECKS) or key.startswith(("acted_", "gated_"))
     }
 
 
@@ -106,6 +113,7 @@ def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
         cond.gated.append(
             {k[len("gated_") :]: v for k, v in data.items() if k.startswith("gated_")}
         )
+        cond.checks.append({k: v for k, v in data.items() if k in CHECKS})
     return spec, list(conditions.values()), missing
 
 
@@ -180,6 +188,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
             f"Time to threshold: the median over seeds of the first evaluation step where the "
             f"smoothed return reaches {spec.threshold:g} (inf: never).",
         ]
+    lines += _checks_table(conditions, last, spec.min_seeds, reps)
     if missing:
         lines += ["", f"Runs without metrics yet ({len(missing)}): " + ", ".join(missing)]
     lines += ["", "![learning curves](curves.png)", "", "![who acted](usage.png)", ""]
@@ -189,6 +198,68 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     report.write_text("\n".join(lines))
     return report
 
+
+def _checks_table(conditions: list[Condition], last: int, min_seeds: int, reps: int) -> list[str]:
+    """The guided policy's final performance and the critic check, per condition, labelled.
+
+    The guided policy is the student with its advisors kept at test time (the method's own
+    choice among their actions and the student's; JSRL: the guide for its current horizon,
+    then the student); the critic check is the critic's mean ``Q_1(s, mu(s))`` over the
+    evaluated states beside the discounted return collected from them. Both are each seed's
+    mean over its last ``last`` evaluations that logged them; the critic's columns are
+    medians over seeds.
+    """
+    guided = {c.label + f" [{c.library}]": c.check_finals(GUIDED, last) for c in conditions}
+    guided = {k: v for k, v in guided.items() if v.size}
+    critics = [c for c in conditions if c.check_finals(CRITIC, last).size]
+    if not guided and not critics:
+        return []
+    iqms = iqm_intervals(guided, reps) if guided else {}
+    lines = [
+        "",
+        "The guided policy and the critic check (each seed's mean over its last "
+        f"{last} evaluations that logged them). Guided: the student with its advisors kept "
+        "at test time, the method choosing among their actions and its own (JSRL: the guide "
+        "for its current horizon, then the student), IQM over the seeds that logged it. "
+        "Critic: its mean Q(s, mu(s)) over the states the student alone visited in "
+        "evaluation, beside the discounted return collected from them, medians over seeds; "
+        "a ratio above 1 is overestimation.",
+        "",
+        CHECKS_START,
+        "| method | library | guided: seeds | guided: final, mean ± std | guided: IQM [95% CI] "
+        "| critic's value | discounted return | critic / actual |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for cond in conditions:
+        key = cond.label + f" [{cond.library}]"
+        shown = ["-", "-", "-"]
+        if key in guided:
+            finals, (estimate, low, high) = guided[key], iqms[key]
+            few = "†" if len(finals) < min_seeds else ""
+            shown = [
+                f"{len(finals)}{few}",
+                f"{finals.mean():.1f} ± {finals.std():.1f}",
+                f"{estimate:.1f} [{low:.1f}, {high:.1f}]",
+            ]
+        critic, actual = (cond.check_finals(c, last) for c in (CRITIC, ACTUAL))
+        values = ["-", "-", "-"]
+        if critic.size and actual.size:
+            q, collected = float(np.median(critic)), float(np.median(actual))
+            ratio = f"{q / collected:.2f}" if collected > 0 else "-"
+            values = [f"{q:.1f}", f"{collected:.1f}", ratio]
+        lines.append(f"| {cond.label} | {cond.library} | " + " | ".join(shown + values) + " |")
+    return [*lines, CHECKS_END]
+
+
+GUIDED, CRITIC, ACTUAL = "eval_return_guided", "eval_value_critic", "eval_value_actual"
+Q_MEAN = "q_mean"
+CHECKS = (GUIDED, CRITIC, ACTUAL, Q_MEAN)
+"""The metrics columns of the guided policy's evaluation, of the critic check, and of the
+critic's mean value over the last update batch (``q_mean``)."""
+
+CHECKS_START = "<!-- --8<-- [start:checks] -->"
+CHECKS_END = "<!-- --8<-- [end:checks] -->"
+"""Around a report's table of the guided policy and the critic check."""
 
 TABLE_START = "<!-- --8<-- [start:table] -->"
 TABLE_END = "<!-- --8<-- [end:table] -->"
