@@ -315,6 +315,16 @@ class Trainer:
         if self.gate is not None:
             self.gate.load_state_dict(state["gate"])
 
+    def restore(self, path: Path | None = None) -> None:
+        """Load a checkpoint (by default the run's own) into the learner, the buffer, the
+        random generators and the counters, writing nothing to the run's folder: to study a
+        trained run.
+
+        Raises:
+            ConfigMismatchError: the checkpoint holds a run of another configuration.
+        """
+        self._restore(load_checkpoint(path or self.checkpoint_path))
+
     # ------------------------------------------------------------------ the loop
     def run(
         self,

@@ -1,0 +1,92 @@
+"""How often eq. 5's critic picks the candidate that returns the most, in trained runs.
+
+    python experiments/selection_check.py runs/modern-ablation-hopper/lea-v/strong/*/seed*
+
+For each run folder (its ``config.json`` and final ``checkpoint.pt``; published results keep
+no checkpoints, so this reads the sweep's own folder), the student's deterministic episodes
+give the states; at every ``--every``-th one each candidate (each advisor's advice, the
+student's action) is replayed from the simulator state: the advisor for the run's
+commitment, then the student, for the critic check's horizon (the discount weighs the rest
+below 1%). See `advice_gym.algorithms.selection_check`. Prints one row per run, as markdown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from adapters.runs import library_for_config
+from advice_gym.algorithms.critic_check import CriticCheck
+from advice_gym.algorithms.lea import LEAOptions
+from advice_gym.algorithms.methods import read_config
+from advice_gym.algorithms.selection_check import SelectionCheck, check_selection
+from advice_gym.algorithms.trainer import Trainer
+from advice_gym.envs import make_env
+
+
+def check_run(folder: Path, *, episodes: int, every: int, seed: int) -> SelectionCheck:
+    """The selection check of the run in ``folder`` at its final checkpoint."""
+    data = json.loads((folder / "config.json").read_text())
+    config = read_config({**data, "out_dir": str(folder), "progress": False})
+    advisors = library_for_config(config)
+    trainer = Trainer(config, advisors)
+    if trainer.eval_guided is None:
+        raise ValueError(f"{folder}: its method ({config.advice.method}) chooses no advice")
+    trainer.restore()
+    options = getattr(trainer.agent, "options", None)
+    which = options.selection_critic if isinstance(options, LEAOptions) else "target"
+    sim = make_env(config.env_id, **config.env_kwargs).unwrapped
+    return check_selection(
+        trainer.agent,
+        trainer.eval_guided,
+        sim,
+        episodes=episodes,
+        seed=seed,
+        every=every,
+        commitment=config.advice.commitment,
+        horizon=CriticCheck(config.agent.gamma).horizon,
+        which=which,
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("runs", nargs="+", type=Path, help="run folders (seed<N>)")
+    parser.add_argument("--episodes", type=int, default=3, help="student episodes per run")
+    parser.add_argument("--every", type=int, default=25, help="check one state in this many")
+    parser.add_argument("--seed", type=int, default=2_000_000, help="of the first episode")
+    args = parser.parse_args(argv)
+    header_done = False
+    for folder in args.runs:
+        start = time.perf_counter()
+        check = check_run(folder, episodes=args.episodes, every=args.every, seed=args.seed)
+        names = check.names
+        if not header_done:
+            print(
+                "| run | states | hit rate | regret | possible gain | gained | "
+                + " | ".join(f"chosen: {n}" for n in names)
+                + " | "
+                + " | ".join(f"best: {n}" for n in names)
+                + " | "
+                + " | ".join(f"critic / measured: {n}" for n in names)
+                + " | seconds |"
+            )
+            print("|---|---|---|---|---|---|" + "---|" * (3 * len(names)) + "---|")
+            header_done = True
+        print(
+            f"| {folder} | {check.states} | {check.hit_rate:.2f} | {check.regret:.1f} | "
+            f"{check.possible:.1f} | {check.gained:.1f} | "
+            + " | ".join(f"{check.chosen[n]:.2f}" for n in names)
+            + " | "
+            + " | ".join(f"{check.best[n]:.2f}" for n in names)
+            + " | "
+            + " | ".join(f"{check.critic[n]:.1f} / {check.measured[n]:.1f}" for n in names)
+            + f" | {time.perf_counter() - start:.0f} |",
+            flush=True,
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,95 @@
+"""The selection check: replays from a simulator state, and the hit rate of a critic whose
+ranking is known."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("mujoco")
+
+from advice_gym import CallableAdvisor, GuidedEnv
+from advice_gym.algorithms import TD3, AgentConfig
+from advice_gym.algorithms.selection_check import check_selection, replayed_return
+
+
+def test_a_replay_from_a_saved_state_returns_what_the_trajectory_itself_returned():
+    live, sim = gym.make("Hopper-v5").unwrapped, gym.make("Hopper-v5").unwrapped
+    obs, _ = live.reset(seed=3)
+    sim.reset(seed=99)  # another start: the replay's state is set, not reset
+    push, hold = np.array([0.4, -0.3, 0.2]), np.zeros(3)
+    for _ in range(7):
+        obs, *_ = live.step(push)
+    state = (live.data.qpos.copy(), live.data.qvel.copy())
+    expected, discount = 0.0, 1.0
+    for t in range(20):  # push for 3 steps, then hold
+        _, reward, terminated, _, _ = live.step(push if t < 3 else hold)
+        expected += discount * float(reward)
+        discount *= 0.9
+        if terminated:
+            break
+    got = replayed_return(
+        sim, state, obs, lambda o, t: push, lambda o: hold, commitment=3, horizon=20, gamma=0.9
+    )
+    assert got == pytest.approx(expected, rel=1e-9)
+
+
+def _agent_and_env() -> tuple[TD3, GuidedEnv]:
+    env = gym.make("Hopper-v5")
+    advisors = [
+        CallableAdvisor(lambda o: np.full((len(o), 3), 0.8), name="push"),
+        CallableAdvisor(lambda o: np.full((len(o), 3), -0.8), name="pull"),
+    ]
+    guided = GuidedEnv(env, advisors, commitment=1, random_advisor=False)
+    agent = TD3(11, env.action_space, AgentConfig(algorithm="td3", hidden_sizes=(16,)))
+    return agent, guided
+
+
+@pytest.mark.parametrize("sign, hit_rate", [(1.0, 1.0), (-1.0, 0.0)])
+def test_an_oracle_critic_always_hits_and_its_opposite_never(sign, hit_rate):
+    """The critic is replaced by the replays themselves (an oracle) or their negation: the
+    check must find every choice right, or every choice wrong with the whole gain lost."""
+    agent, guided = _agent_and_env()
+    oracle_sim = gym.make("Hopper-v5").unwrapped
+    oracle_sim.reset(seed=0)
+    commitment, horizon = 4, 30
+
+    def values(states: np.ndarray, candidates: np.ndarray, which: str) -> np.ndarray:
+        data = guided.unwrapped.data
+        state, obs = (data.qpos.copy(), data.qvel.copy()), states[0]
+        out = []
+        for k, action in enumerate(candidates):
+            advisor = k < len(candidates) - 1
+            out.append(
+                replayed_return(
+                    oracle_sim,
+                    state,
+                    obs,
+                    lambda o, t, a=action, adv=advisor: a if (adv or t == 0) else agent.act(o),
+                    agent.act,
+                    commitment=commitment if advisor else 1,
+                    horizon=horizon,
+                    gamma=agent.config.gamma,
+                )
+            )
+        return sign * np.array(out, dtype=np.float32)
+
+    agent.first_critic_values = values  # type: ignore[method-assign]
+    sim = gym.make("Hopper-v5").unwrapped
+    check = check_selection(
+        agent, guided, sim, episodes=2, seed=0, every=5, commitment=commitment, horizon=horizon
+    )
+    assert check.states >= 4 and check.names == ("push", "pull", "student")
+    assert check.hit_rate == pytest.approx(hit_rate)
+    assert sum(check.chosen.values()) == pytest.approx(1.0)
+    assert check.possible >= 0.0 and check.regret >= 0.0
+    assert check.possible - check.regret == pytest.approx(check.gained, abs=1e-9)
+    if sign > 0:
+        assert check.regret == pytest.approx(0.0, abs=1e-4)
+        assert check.chosen == check.best
+    else:  # the worst candidate each time: the gain is below zero whenever choices differ
+        assert check.gained < 0.0 < check.possible
+    for name in check.names:  # the oracle's value is the measured one (float32 rounding)
+        assert sign * check.critic[name] == pytest.approx(check.measured[name], rel=1e-5)
