@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from advice_gym.algorithms.critic_check import CriticCheck
     from advice_gym.algorithms.lea import LEAP, LEAV
     from advice_gym.algorithms.methods import METHODS, Method, register_method
+    from advice_gym.algorithms.selection_check import SelectionCheck, check_selection
     from advice_gym.algorithms.stacked import StackedTD3
     from advice_gym.algorithms.stacked_trainer import StackedTrainer, stackable
     from advice_gym.algorithms.td3 import TD3, TrainingDivergedError
@@ -41,6 +42,8 @@ _WHERE = {
     "METHODS": "advice_gym.algorithms.methods",
     "Method": "advice_gym.algorithms.methods",
     "register_method": "advice_gym.algorithms.methods",
+    "SelectionCheck": "advice_gym.algorithms.selection_check",
+    "check_selection": "advice_gym.algorithms.selection_check",
     "StackedTD3": "advice_gym.algorithms.stacked",
     "StackedTrainer": "advice_gym.algorithms.stacked_trainer",
     "stackable": "advice_gym.algorithms.stacked_trainer",
@@ -57,6 +60,7 @@ __all__ = [
     "LEAV",
     "METHODS",
     "Method",
+    "SelectionCheck",
     "StackedTD3",
     "StackedTrainer",
     "TD3",
@@ -69,6 +73,7 @@ __all__ = [
     "TrainResult",
     "Trainer",
     "TrainingDivergedError",
+    "check_selection",
     "evaluate",
     "load_config",
     "make_env",
