@@ -70,10 +70,12 @@ def main(argv: list[str] | None = None) -> None:
                 + " | "
                 + " | ".join(f"best: {n}" for n in names)
                 + " | "
+                + " | ".join(f"agreement: {n}" for n in names[:-1])
+                + " | "
                 + " | ".join(f"critic / measured: {n}" for n in names)
                 + " | seconds |"
             )
-            print("|---|---|---|---|---|---|" + "---|" * (3 * len(names)) + "---|")
+            print("|---|---|---|---|---|---|" + "---|" * (4 * len(names) - 1) + "---|")
             header_done = True
         print(
             f"| {folder} | {check.states} | {check.hit_rate:.2f} | {check.regret:.1f} | "
@@ -81,6 +83,8 @@ def main(argv: list[str] | None = None) -> None:
             + " | ".join(f"{check.chosen[n]:.2f}" for n in names)
             + " | "
             + " | ".join(f"{check.best[n]:.2f}" for n in names)
+            + " | "
+            + " | ".join(f"{check.agreement[n]:.2f}" for n in names[:-1])
             + " | "
             + " | ".join(f"{check.critic[n]:.1f} / {check.measured[n]:.1f}" for n in names)
             + f" | {time.perf_counter() - start:.0f} |",

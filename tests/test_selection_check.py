@@ -83,6 +83,7 @@ def test_an_oracle_critic_always_hits_and_its_opposite_never(sign, hit_rate):
     )
     assert check.states >= 4 and check.names == ("push", "pull", "student")
     assert check.hit_rate == pytest.approx(hit_rate)
+    assert check.agreement == {"push": pytest.approx(hit_rate), "pull": pytest.approx(hit_rate)}
     assert sum(check.chosen.values()) == pytest.approx(1.0)
     assert check.possible >= 0.0 and check.regret >= 0.0
     assert check.possible - check.regret == pytest.approx(check.gained, abs=1e-9)

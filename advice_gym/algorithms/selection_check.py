@@ -42,6 +42,10 @@ class SelectionCheck:
             action's: what a choice that always hits would gain over the student alone.
         gained: the mean over states of the chosen candidate's measured value minus the
             student's action's: what the critic's choices gain (``possible - regret``).
+        agreement: per advisor, the share of states where the critic orders it and the
+            student's action as their measured values do (0.5 is chance; states where the
+            advice is invalid are left out). Unlike the hit rate, it is not lowered by a
+            noisy replay of another candidate (the random advisor's).
         critic: per candidate, the mean of the critic's ``Q(s, a)`` over the states.
         measured: per candidate, the mean of its measured value over the states.
     """
@@ -54,6 +58,7 @@ class SelectionCheck:
     regret: float = float("nan")
     possible: float = float("nan")
     gained: float = float("nan")
+    agreement: dict[str, float] = field(default_factory=dict)
     critic: dict[str, float] = field(default_factory=dict)
     measured: dict[str, float] = field(default_factory=dict)
 
@@ -155,9 +160,34 @@ def check_selection(
         regret=float(np.mean(measured_values[rows, best] - measured_values[rows, chosen])),
         possible=float(np.mean(measured_values[rows, best] - measured_values[:, -1])),
         gained=float(np.mean(measured_values[rows, chosen] - measured_values[:, -1])),
+        agreement={
+            name: _agreement(
+                critic_values[:, k],
+                measured_values[:, k],
+                critic_values[:, -1],
+                measured_values[:, -1],
+            )
+            for k, name in enumerate(names[:-1])
+        },
         critic=dict(zip(names, critic_values.mean(axis=0).tolist(), strict=True)),
         measured=dict(zip(names, measured_values.mean(axis=0).tolist(), strict=True)),
     )
+
+
+def _agreement(
+    critic: np.ndarray,
+    measured: np.ndarray,
+    critic_student: np.ndarray,
+    measured_student: np.ndarray,
+) -> float:
+    """The share of states (with valid advice) where ``critic - critic_student`` has the sign
+    of ``measured - measured_student``."""
+    valid = np.isfinite(critic)
+    if not valid.any():
+        return float("nan")
+    said = np.sign(critic[valid] - critic_student[valid])
+    found = np.sign(measured[valid] - measured_student[valid])
+    return float(np.mean(said == found))
 
 
 def _score_state(
