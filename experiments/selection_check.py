@@ -2,7 +2,7 @@
 
     python experiments/selection_check.py runs/modern-ablation-hopper/lea-v/strong/*/seed*
 
-For each run folder (its ``config.json`` and final ``checkpoint.pt``; published results keep
+For each run folder (its ``config.yaml`` and final ``checkpoint.pt``; published results keep
 no checkpoints, so this reads the sweep's own folder), the student's deterministic episodes
 give the states; at every ``--every``-th one each candidate (each advisor's advice, the
 student's action) is replayed from the simulator state: the advisor for the run's
@@ -13,9 +13,10 @@ below 1%). See `advice_gym.algorithms.selection_check`. Prints one row per run, 
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
+
+import yaml
 
 from adapters.runs import library_for_config
 from advice_gym.algorithms.critic_check import CriticCheck
@@ -28,7 +29,7 @@ from advice_gym.envs import make_env
 
 def check_run(folder: Path, *, episodes: int, every: int, seed: int) -> SelectionCheck:
     """The selection check of the run in ``folder`` at its final checkpoint."""
-    data = json.loads((folder / "config.json").read_text())
+    data = yaml.safe_load((folder / "config.yaml").read_text())  # what the trainer wrote
     config = read_config({**data, "out_dir": str(folder), "progress": False})
     advisors = library_for_config(config)
     trainer = Trainer(config, advisors)
@@ -58,38 +59,36 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--every", type=int, default=25, help="check one state in this many")
     parser.add_argument("--seed", type=int, default=2_000_000, help="of the first episode")
     args = parser.parse_args(argv)
-    header_done = False
+    printed_header = False
     for folder in args.runs:
         start = time.perf_counter()
         check = check_run(folder, episodes=args.episodes, every=args.every, seed=args.seed)
-        names = check.names
-        if not header_done:
-            print(
-                "| run | states | hit rate | regret | possible gain | gained | "
-                + " | ".join(f"chosen: {n}" for n in names)
-                + " | "
-                + " | ".join(f"best: {n}" for n in names)
-                + " | "
-                + " | ".join(f"agreement: {n}" for n in names[:-1])
-                + " | "
-                + " | ".join(f"critic / measured: {n}" for n in names)
-                + " | seconds |"
-            )
-            print("|---|---|---|---|---|---|" + "---|" * (4 * len(names) - 1) + "---|")
-            header_done = True
-        print(
-            f"| {folder} | {check.states} | {check.hit_rate:.2f} | {check.regret:.1f} | "
-            f"{check.possible:.1f} | {check.gained:.1f} | "
-            + " | ".join(f"{check.chosen[n]:.2f}" for n in names)
-            + " | "
-            + " | ".join(f"{check.best[n]:.2f}" for n in names)
-            + " | "
-            + " | ".join(f"{check.agreement[n]:.2f}" for n in names[:-1])
-            + " | "
-            + " | ".join(f"{check.critic[n]:.1f} / {check.measured[n]:.1f}" for n in names)
-            + f" | {time.perf_counter() - start:.0f} |",
-            flush=True,
-        )
+        cells = columns(check)
+        if not printed_header:
+            print("| run | " + " | ".join(cells) + " | seconds |")
+            print("|---|" + "---|" * (len(cells) + 1))
+            printed_header = True
+        seconds = time.perf_counter() - start
+        print(f"| {folder} | " + " | ".join(cells.values()) + f" | {seconds:.0f} |", flush=True)
+
+
+def columns(check: SelectionCheck) -> dict[str, str]:
+    """A row of the table: each column's header and cell."""
+    names = check.names
+    return {
+        "states": str(check.states),
+        "hit rate": f"{check.hit_rate:.2f}",
+        "regret": f"{check.regret:.1f}",
+        "possible gain": f"{check.possible:.1f}",
+        "gained": f"{check.gained:.1f}",
+        **{f"chosen: {n}": f"{check.chosen[n]:.2f}" for n in names},
+        **{f"best: {n}": f"{check.best[n]:.2f}" for n in names},
+        **{f"agreement: {n}": f"{check.agreement[n]:.2f}" for n in names[:-1]},
+        **{
+            f"critic / measured: {n}": f"{check.critic[n]:.1f} / {check.measured[n]:.1f}"
+            for n in names
+        },
+    }
 
 
 if __name__ == "__main__":
