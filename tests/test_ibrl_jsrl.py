@@ -278,3 +278,35 @@ def test_evaluations_score_the_guided_policy_beside_the_student(tmp_path, method
     for row in rows:
         assert float(row["eval_return_guided"]) < 0  # Pendulum's returns are negative
         assert 0.0 <= float(row["eval_guided_advice_share"]) <= 1.0
+
+
+def test_lea_v_uniform_acting_choice_draws_candidates_alike_and_never_asks_the_critic():
+    from advice_gym.algorithms.common.config import AdviceConfig
+    from advice_gym.algorithms.lea import LEAV, LEAVOptions, lea_act
+
+    push = CallableAdvisor(lambda obs: np.full((len(obs), 1), 2.0), name="push")
+    pull = CallableAdvisor(lambda obs: np.full((len(obs), 1), -2.0), name="pull")
+    guided = GuidedEnv(gym.make("Pendulum-v1"), [push, pull])  # + the random advisor
+    options = LEAVOptions(acting_choice="uniform")
+    agent = LEAV(3, PENDULUM.action_space, AgentConfig(hidden_sizes=(8,)), options=options)
+
+    def no_critic(*args, **kwargs):
+        raise AssertionError("the uniform choice consulted the critic")
+
+    agent.first_critic_values = no_critic  # type: ignore[method-assign]
+    advice = AdviceConfig(reuse_prob=1.0, commitment=1)
+    rng = np.random.default_rng(0)
+    obs, info = guided.reset(seed=0)
+    counts = np.zeros(4)
+    for _ in range(4000):
+        lea_act(agent, obs, info, guided, rng, advice)
+        counts[guided.committed_advisor if guided.committed_advisor is not None else 3] += 1
+        guided.cancel_commitment()
+    assert np.allclose(counts / counts.sum(), 0.25, atol=0.03)  # push, pull, random, student
+    info = {**info, "advice_valid": np.array([True, False, True])}  # pull masked: never drawn
+    drawn = set()
+    for _ in range(300):
+        lea_act(agent, obs, info, guided, rng, advice)
+        drawn.add(guided.committed_advisor)
+        guided.cancel_commitment()
+    assert drawn == {0, 2, None}

@@ -63,13 +63,19 @@ class LEAVOptions(LEAOptions):
         temperature: ``None``: eq. 5 and eq. 6 take the best candidate (the paper's rule); a
             number: they draw a candidate with probabilities ``softmax(Q / temperature)``, at
             acting and in the Bellman target alike.
+        acting_choice: ``critic``: eq. 5 chooses at acting (the paper's rule); ``uniform``: a
+            control without the critic's choice, where acting draws the candidate uniformly
+            among the valid advice and the student's action (the advisor drawn is followed
+            for the commitment, as eq. 5's would be). The Bellman target (eq. 6) and the
+            guided policy's evaluation are unchanged.
 
     Examples:
         >>> LEAVOptions()
-        LEAVOptions(selection_critic='target', temperature=None)
+        LEAVOptions(selection_critic='target', temperature=None, acting_choice='critic')
     """
 
     temperature: float | None = Field(None, gt=0.0)
+    acting_choice: Literal["critic", "uniform"] = "critic"
 
 
 class LEAPOptions(LEAOptions):
@@ -164,15 +170,19 @@ def lea_act(
     """
     if guided is not None and rng.random() < advice.reuse_prob:
         options = getattr(agent, "options", None)
-        which = options.selection_critic if isinstance(options, LEAOptions) else "target"
-        student = agent.policy_mean(obs, which)
-        temperature = options.temperature if isinstance(options, LEAVOptions) else None
-        best = select_advice(
-            agent, obs, info["advice"], info["advice_valid"], student, which, rng, temperature
-        )
+        if isinstance(options, LEAVOptions) and options.acting_choice == "uniform":
+            offered = np.flatnonzero(np.append(np.asarray(info["advice_valid"], bool), True))
+            best = int(rng.choice(offered))  # the last index is the student
+        else:
+            which = options.selection_critic if isinstance(options, LEAOptions) else "target"
+            student = agent.policy_mean(obs, which)
+            temperature = options.temperature if isinstance(options, LEAVOptions) else None
+            best = select_advice(
+                agent, obs, info["advice"], info["advice_valid"], student, which, rng, temperature
+            )
         if best < guided.num_advisors:
             guided.commit(best, steps=advice.commitment)
-            return np.zeros_like(student)  # the wrapper executes the advisor's action
+            return np.zeros(guided.action_space.shape, np.float32)  # the advisor's action runs
     return agent.act(obs, rng)
 
 
