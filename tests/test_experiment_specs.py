@@ -189,18 +189,26 @@ def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path,
             assert side in conditions or variant != "default", side  # only variants to come
 
 
-def test_the_exploration_spec_shares_its_default_runs_with_the_advisor_quality_spec(tmp_path):
-    """Its "default" conditions are copied from the advisor-quality folder: the copies are
-    valid only while each has the configuration this spec would train."""
+SHARED_RUNS = [  # (spec, the spec whose committed runs it copies, the variants, how many runs)
+    ("exploration-hopper", "advisor-quality-hopper", {"default"}, 15),
+    ("critic-choice-hopper", "ablation-hopper", {"paper", "reuse-1"}, 6),
+]
+
+
+@pytest.mark.parametrize("name, source, variants, count", SHARED_RUNS, ids=lambda v: str(v))
+def test_a_spec_that_copies_another_specs_runs_has_their_configuration(
+    tmp_path, name, source, variants, count
+):
+    """Copied runs are valid only while each has the configuration this spec would train."""
     from advice_gym.algorithms import load_config
     from advice_gym.algorithms.methods import canonical_dump
 
-    exploration = load_spec(EXPERIMENTS / "modern" / "exploration-hopper.yaml")
-    quality = load_spec(EXPERIMENTS / "modern" / "advisor-quality-hopper.yaml")
-    theirs = {r.id: r for r in quality.runs(tmp_path)}
-    shared = [r for r in exploration.runs(tmp_path) if r.variant == "default"]
-    assert len(shared) == 15 and all(r.id in theirs for r in shared)
+    spec = load_spec(EXPERIMENTS / "modern" / f"{name}.yaml")
+    other = load_spec(EXPERIMENTS / "modern" / f"{source}.yaml")
+    theirs = {r.id: r for r in other.runs(tmp_path)}
+    shared = [r for r in spec.runs(tmp_path) if r.variant in variants]
+    assert len(shared) == count and all(r.id in theirs for r in shared)
     for run in shared:
-        ours = load_config(overrides=run.config_overrides(exploration.base))
-        made = load_config(overrides=theirs[run.id].config_overrides(quality.base))
+        ours = load_config(overrides=run.config_overrides(spec.base))
+        made = load_config(overrides=theirs[run.id].config_overrides(other.base))
         assert canonical_dump(ours) == canonical_dump(made), run.id
