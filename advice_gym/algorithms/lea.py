@@ -182,7 +182,7 @@ def lea_act(
             )
         if best < guided.num_advisors:
             guided.commit(best, steps=advice.commitment)
-            return np.zeros(guided.action_space.shape, np.float32)  # the advisor's action runs
+            return np.zeros_like(info["advice"][0])  # the wrapper executes the advisor's action
     return agent.act(obs, rng)
 
 
