@@ -250,7 +250,7 @@ def test_a_baseline_run_in_one_variant_serves_every_variant(tmp_path):
     assert main(["report", str(root), "--reps", "200"]) == 0
     rows = {
         line.split(" | ")[0][2:]: line.split(" | ")
-        for line in (root / "report.md").read_text().splitlines()
+        for line in _table_lines(root / "report.md")
         if line.startswith("| lea-v") or line.startswith("| none")
     }
     assert set(rows) == {"none/C=1", "lea-v/C=1", "lea-v/C=3"}
@@ -331,12 +331,16 @@ def test_bootstrap_intervals_are_remade_exactly_and_leave_numpys_stream_alone():
 RESULTS = Path(__file__).resolve().parent.parent / "docs" / "results"
 
 
-def _table_rows(report: Path, table: str = "table") -> dict[str, str]:
-    """The report's rows of one of its tables (``table`` or ``checks``), by method and library."""
+def _table_lines(report: Path, table: str = "table") -> list[str]:
+    """The rows of one of the report's tables (``table`` or ``checks``), header excluded."""
     text = report.read_text()
     start, end = f"<!-- --8<-- [start:{table}] -->", f"<!-- --8<-- [end:{table}] -->"
-    rows = text[text.index(start) : text.index(end)].splitlines()[3:]
-    return {"|".join(line.split("|")[1:3]): line for line in rows}
+    return text[text.index(start) : text.index(end)].splitlines()[3:]
+
+
+def _table_rows(report: Path, table: str = "table") -> dict[str, str]:
+    """The report's rows of one of its tables (``table`` or ``checks``), by method and library."""
+    return {"|".join(line.split("|")[1:3]): line for line in _table_lines(report, table)}
 
 
 def test_a_folder_recorded_by_an_earlier_version_still_reports(tmp_path):
