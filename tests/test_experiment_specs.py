@@ -192,6 +192,7 @@ def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path,
 SHARED_RUNS = [  # (spec, the spec whose committed runs it copies, the variants, how many runs)
     ("exploration-hopper", "advisor-quality-hopper", {"default"}, 15),
     ("critic-choice-hopper", "ablation-hopper", {"paper", "reuse-1"}, 6),
+    ("reuse-hopper", "advisor-quality-hopper", {"default"}, 15),
 ]
 
 
