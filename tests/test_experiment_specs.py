@@ -184,9 +184,8 @@ def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path,
     conditions = {"/".join(r.condition) for r in runs}
     for claim in spec.claims:
         for side in filter(None, (claim.a, claim.b)):
-            method, _, variant = side.split("/")
-            assert method in METHODS, side
-            assert side in conditions or variant != "default", side  # only variants to come
+            assert side.split("/")[0] in METHODS, side
+            assert side in conditions, side  # a claim names a condition its spec runs
 
 
 SHARED_RUNS = [  # (spec, the spec whose committed runs it copies, the variants, how many runs)

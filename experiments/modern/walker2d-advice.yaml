@@ -9,14 +9,16 @@
 #
 # The variant "gate": LEA-V with the gate on whole advisors at its default settings
 # (advice.gate: window 50, min_segments 10, z 1.96, probe 0.1), with the adversary only.
-# Conditions to come, pre-registered here by name: the variant "best" (the LEA-V configuration
-# experiments/modern/ablation-hopper.yaml chooses, by the rule stated there) and "best-gate"
-# (the gate with the best configuration), added to this spec when they exist; a claim whose
-# side has no finished run reads "not run yet".
+# The variant "best": the LEA-V configuration experiments/modern/ablation-hopper.yaml chose by
+# the rule stated there, reuse probability 1 (its 3 seeds at 60,000 steps: 772.9, against
+# 641.2 for soft selection, the next), on every library; "best-gate": the same with the gate,
+# with the adversary only. Both were pre-registered here by name before the ablation finished
+# and added when it had, before any run of this spec.
 #
 # Score: the mean of a run's last 3 evaluations (10 deterministic episodes of the student
-# alone). Budget: 8 conditions x 5 seeds = 40 runs of 150,000 steps, about 35 CPU-minutes a TD3
-# run on the 2-core AMD EPYC (more with five critics): about 28 CPU-hours, over several sittings.
+# alone). Budget: 12 conditions x 5 seeds = 60 runs of 150,000 steps, about 35 CPU-minutes a
+# TD3 run on the 2-core AMD EPYC (more with five critics or with advice at every step): about
+# 40 CPU-hours, over several sittings.
 name: modern-walker2d-advice
 base:
   env_id: Walker2d-v5
@@ -36,7 +38,19 @@ libraries:
 variants:
   default: {}
   gate: {advice.gate: {}}
-exclude: ["none/*/gate", "ibrl/*/gate", "lea-v/one/gate", "lea-v/three/gate"]
+  best: {advice.reuse_prob: 1.0}
+  best-gate: {advice.reuse_prob: 1.0, advice.gate: {}}
+exclude:
+  - "none/*/gate"
+  - "none/*/best"
+  - "none/*/best-gate"
+  - "ibrl/*/gate"
+  - "ibrl/*/best"
+  - "ibrl/*/best-gate"
+  - "lea-v/one/gate"
+  - "lea-v/three/gate"
+  - "lea-v/one/best-gate"
+  - "lea-v/three/best-gate"
 seeds: [0, 1, 2, 3, 4]
 last_evaluations: 3
 threshold: 1000
