@@ -17,8 +17,9 @@ $(VENV)/.installed: pyproject.toml Makefile
 	touch $@
 
 MAIN_SPEC ?= experiments/main.yaml
-## main: the main job (see README): LEA-V, RPL and DDPG with a weak advisor on Hopper-v5,
-## 3 seeds each, two runs at a time; then the report (resumable: run it again to go on)
+## main: the main job (see README): TD3 against LEA-V with a strong and with a random advisor
+## on Hopper-v5, 5 seeds each, two runs at a time; then the report with the verdicts of its
+## pre-registered claims (resumable: run it again to go on)
 main: $(VENV)/.installed
 	$(VENV)/bin/advice-gym sweep $(MAIN_SPEC) --out runs/main --jobs 2
 	$(VENV)/bin/advice-gym report runs/main

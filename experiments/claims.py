@@ -23,7 +23,7 @@ import numpy as np
 from adapters.sweeps.record import recorded_spec
 from adapters.sweeps.report import ACTUAL, CRITIC, Q_MEAN, load_conditions
 from adapters.sweeps.spec import Claim
-from adapters.sweeps.verdicts import Scores, Verdict, judge_claims
+from adapters.sweeps.verdicts import VERDICT_HEADER, Scores, Verdict, judge_claims
 from advice_gym.zoo import read_manifest
 
 REPS = 2000
@@ -188,12 +188,10 @@ def critic_values(root: Path) -> list[tuple[str, str, float, float, float, float
 
 def main() -> None:
     root = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/results")
-    print("| sweep | claim | comparison | estimate [95% CI] | seeds | verdict |")
-    print("|---|---|---|---|---|---|")
+    print("| sweep | " + " | ".join(VERDICT_HEADER) + " |")
+    print("|---" * (len(VERDICT_HEADER) + 1) + "|")
     for sweep, v in claims(root):
-        said = f" ({v.claim.text})" if v.claim.text else ""
-        cells = [sweep, v.claim.id, v.comparison + said, v.estimate, v.seeds, v.verdict]
-        print("| " + " | ".join(cells) + " |")
+        print("| " + " | ".join([sweep, *v.cells()]) + " |")
     print()
     print(
         "| sweep | condition | critic's mean Q at the end | final return "

@@ -1,4 +1,5 @@
-# The DDPG condition of the main job (experiments/main.yaml, the same configuration and seeds),
+# The DDPG condition of the authors'-regime main job (experiments/main-authors-regime.yaml,
+# the same configuration and seeds),
 # its 3 seeds trained in one process with their networks stacked, to compare with the same
 # seeds trained one per process:
 #   advice-gym sweep experiments/main-ddpg-stacked.yaml --out runs/main-ddpg-stacked \

@@ -158,14 +158,45 @@ def test_the_critic_table_sets_each_critic_beside_what_it_estimates(tmp_path):
     assert "none/no-advice/default" not in table  # no q_mean: the fake DDPG runs logged none
 
 
-def test_the_main_job_is_a_part_of_fig5_at_cpu_scale(tmp_path):
-    main_job = load_spec(EXPERIMENTS / "main.yaml")
+def test_the_authors_regime_main_job_is_a_part_of_fig5_at_cpu_scale(tmp_path):
+    main_job = load_spec(EXPERIMENTS / "main-authors-regime.yaml")
     fig5 = load_spec(EXPERIMENTS / "cpu" / "fig5-advisor-quality.yaml")
     assert main_job.base == fig5.base and main_job.seeds == fig5.seeds
     assert set(main_job.methods) <= set(fig5.methods)
     assert all(fig5.libraries[name] == lib for name, lib in main_job.libraries.items())
     runs = {r.id for r in main_job.runs(tmp_path)}
     assert runs <= {r.id for r in fig5.runs(tmp_path)} and len(runs) == 9
+
+
+def test_the_main_job_trains_as_reuse_hoppers_runs_on_seeds_no_committed_sweep_ran(tmp_path):
+    """The README's main job: every configuration is ``modern/reuse-hopper.yaml``'s but for its
+    length and seed, its 5 seeds are new, and each claim compares two of its conditions."""
+    from adapters.sweeps.checks import check_runs
+    from adapters.sweeps.record import recorded_spec
+
+    main_job = load_spec(EXPERIMENTS / "main.yaml")
+    reuse = load_spec(EXPERIMENTS / "modern" / "reuse-hopper.yaml")
+    runs = main_job.runs(tmp_path / "main")
+    check_runs(main_job, runs)
+    assert len(main_job.seeds) == main_job.min_seeds == 5 and len(runs) == 15
+    reference = {(r.condition, r.seed): r for r in reuse.runs(tmp_path / "reuse")}
+    for run in runs:
+        mine = run.config_overrides(main_job.base)
+        theirs = reference[(run.condition, 0)].config_overrides(reuse.base)
+        for key in ("seed", "total_steps", "out_dir"):
+            mine.pop(key, None), theirs.pop(key, None)
+        assert mine == theirs, run.id
+    assert main_job.base["total_steps"] == 25000 < reuse.base["total_steps"]
+    hopper_seeds = {
+        seed
+        for folder in (EXPERIMENTS.parent / "docs" / "results").iterdir()
+        if (spec := recorded_spec(folder)) is not None and spec.base.get("env_id") == "Hopper-v5"
+        for seed in spec.seeds
+    }
+    assert hopper_seeds and hopper_seeds.isdisjoint(main_job.seeds)
+    conditions = {"/".join(r.condition) for r in runs}
+    assert {c.id for c in main_job.claims} == {"M1", "M2", "M3"}
+    assert all({c.a, c.b} <= conditions for c in main_job.claims)
 
 
 MODERN = sorted((EXPERIMENTS / "modern").glob("*.yaml"))

@@ -118,6 +118,40 @@ def test_judge_reads_only_finished_runs(tmp_path):
     assert verdict.verdict == "held" and verdict.seeds == "5 and 5"
 
 
+def test_the_report_prints_the_specs_verdicts_and_says_when_runs_are_missing(tmp_path):
+    """``advice-gym report`` judges the claims the folder's spec states, as `judge` does."""
+    from adapters.sweeps.report import write_report
+
+    claims = (
+        Claim(id="G1", kind="ratio", a=ADVISED, b=NONE, bound=2.0, text="twice TD3"),
+        Claim(id="G2", kind="ratio", a=ADVISED, b=NONE, bound=4.0),
+    )
+    spec = _spec(5, claims, threshold=None)
+    record_spec(spec, tmp_path, added=10)
+    for run in spec.runs(tmp_path):
+        run.folder.mkdir(parents=True)
+        level = 300 if run.method == "lea-v" else 100
+        rows = ["step,eval_return"] + [f"{i * 1000},{level + run.seed}" for i in range(1, 11)]
+        (run.folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+        if run.method == "none":  # the advised runs are still training
+            (run.folder / "done.json").write_text("{}")
+
+    def verdicts() -> dict[str, list[str]]:
+        text = write_report(tmp_path, reps=300).read_text()
+        start, end = "<!-- --8<-- [start:claims] -->", "<!-- --8<-- [end:claims] -->"
+        rows = text[text.index(start) : text.index(end)].splitlines()[3:]
+        cells = [[c.strip() for c in row.split("|")[1:-1]] for row in rows]
+        return {claim: rest for claim, *rest in cells}
+
+    assert {k: v[-1] for k, v in verdicts().items()} == {"G1": "not run yet", "G2": "not run yet"}
+    for run in spec.runs(tmp_path):
+        (run.folder / "done.json").write_text("{}")
+    table = verdicts()
+    assert table["G1"][0].endswith("> 2 (twice TD3)") and table["G1"][2:] == ["5 and 5", "held"]
+    # the IQM of seeds 0-4 is that of seeds 1-3: 302 over 102
+    assert table["G1"][1].startswith("2.96 [") and table["G2"][-1] == "did not hold"
+
+
 def test_the_pre_registration_is_fixed_once_a_folder_has_its_spec(tmp_path):
     claim = Claim(id="G1", kind="ratio", a=ADVISED, b=NONE, bound=2.0)
     spec = _spec(5, (claim,))

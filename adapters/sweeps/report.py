@@ -188,6 +188,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
             f"Time to threshold: the median over seeds of the first evaluation step where the "
             f"smoothed return reaches {spec.threshold:g} (inf: never).",
         ]
+    lines += _claims_table(spec, root, reps)
     lines += _checks_table(conditions, last, spec.min_seeds, reps)
     if missing:
         lines += ["", f"Runs without metrics yet ({len(missing)}): " + ", ".join(missing)]
@@ -197,6 +198,27 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     report = out / "report.md"
     report.write_text("\n".join(lines))
     return report
+
+
+def _claims_table(spec: SweepSpec, root: Path, reps: int) -> list[str]:
+    """The verdicts on the claims ``spec`` states, judged on its finished runs (none if it
+    states none)."""
+    if not spec.claims:
+        return []
+    from adapters.sweeps.verdicts import VERDICT_HEADER, judge
+
+    lines = [
+        "",
+        f"The spec's claims, stated before its runs, judged on the finished runs "
+        f"(adapters.sweeps.verdicts: a verdict needs {spec.min_seeds} seeds a side and the "
+        "whole 95% interval beyond the bound):",
+        "",
+        CLAIMS_START,
+        "| " + " | ".join(VERDICT_HEADER) + " |",
+        "|---" * len(VERDICT_HEADER) + "|",
+    ]
+    lines += ["| " + " | ".join(v.cells()) + " |" for v in judge(spec, root, reps)]
+    return [*lines, CLAIMS_END]
 
 
 def _checks_table(conditions: list[Condition], last: int, min_seeds: int, reps: int) -> list[str]:
@@ -256,6 +278,10 @@ Q_MEAN = "q_mean"
 CHECKS = (GUIDED, CRITIC, ACTUAL, Q_MEAN)
 """The metrics columns of the guided policy's evaluation, of the critic check, and of the
 critic's mean value over the last update batch (``q_mean``)."""
+
+CLAIMS_START = "<!-- --8<-- [start:claims] -->"
+CLAIMS_END = "<!-- --8<-- [end:claims] -->"
+"""Around a report's table of verdicts on its spec's claims."""
 
 CHECKS_START = "<!-- --8<-- [start:checks] -->"
 CHECKS_END = "<!-- --8<-- [end:checks] -->"

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from adapters.sweeps.spec import Claim, SweepSpec
 from adapters.sweeps.statistics import bootstrap, iqm, time_to_threshold
 
-__all__ = ["TESTABLE_FRACTION", "Verdict", "judge", "judge_claims", "Scores"]
+__all__ = ["TESTABLE_FRACTION", "VERDICT_HEADER", "Verdict", "judge", "judge_claims", "Scores"]
 
 TESTABLE_FRACTION = 0.8
 """A level claim is testable when some run of the sweep scores at least this share of it."""
@@ -45,6 +45,16 @@ class Verdict:
     estimate: str
     verdict: str
     seeds: str
+
+    def cells(self) -> list[str]:
+        """The row's cells: claim, comparison (with the claim's words), estimate, seeds,
+        verdict, as `VERDICT_HEADER` names them."""
+        said = f" ({self.claim.text})" if self.claim.text else ""
+        return [self.claim.id, self.comparison + said, self.estimate, self.seeds, self.verdict]
+
+
+VERDICT_HEADER = ("claim", "comparison", "estimate [95% CI]", "seeds", "verdict")
+"""The columns of a table of verdicts (`Verdict.cells`)."""
 
 
 class Scores:
