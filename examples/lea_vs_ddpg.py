@@ -1,4 +1,5 @@
-"""The main job: LEA-V against DDPG on Hopper-v5, with the shipped advisor library.
+"""LEA-V against DDPG on Hopper-v5, with the shipped advisor library, in one file (the README's
+main job before the sweep specs existed).
 
 The library is the shipped TD3 advisors for Hopper (``advice_gym/zoo/td3-Hopper*``, trained on
 source tasks with other dynamics than the target's; ``advice-gym zoo`` lists them and their
@@ -7,7 +8,7 @@ Both runs share every hyperparameter (DDPG, 256x256, batch 256, one update per s
 side by side, one process each. Outputs: a ``metrics.csv`` per run, ``curves.png``, and a
 summary table (printed, and written to ``summary.md``).
 
-Run: ``python examples/lea_vs_ddpg.py --steps 40000 --seeds 1 --out runs/main``
+Run: ``python examples/lea_vs_ddpg.py --steps 40000 --seeds 1 --out runs/lea-vs-ddpg``
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--workers", type=int, default=2, help="parallel runs (one core each)")
     parser.add_argument("--threshold", type=float, default=300.0)
-    parser.add_argument("--out", type=Path, default=Path("runs/main"))
+    parser.add_argument("--out", type=Path, default=Path("runs/lea-vs-ddpg"))
     args = parser.parse_args()
 
     from adapters.sweeps.curves import plot_curves
