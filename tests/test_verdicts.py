@@ -157,13 +157,14 @@ def test_the_pre_registration_is_fixed_once_a_folder_has_its_spec(tmp_path):
     spec = _spec(5, (claim,))
     record_spec(spec, tmp_path, added=10)
     check_folder(spec, tmp_path, spec.runs(tmp_path))  # the same spec: fine
-    for changed in (
-        _spec(5, (claim.model_copy(update={"bound": 1.5}),)),
-        _spec(5, (claim,), threshold=50.0),
-        _spec(5, ()),
+    for changed, said in (
+        (_spec(5, (claim.model_copy(update={"bound": 1.5}),)), "claims: G1 changed"),
+        (_spec(5, (claim,), threshold=50.0), "threshold: 100.0 there, 50.0 now"),
+        (_spec(5, ()), "claims: G1 there, none now"),
     ):
-        with pytest.raises(SweepFolderError, match="another spec"):
+        with pytest.raises(SweepFolderError, match="another spec") as error:
             check_folder(changed, tmp_path, changed.runs(tmp_path))
+        assert said in str(error.value)
     renamed = spec.model_copy(update={"name": "synthetic-2"})
     with pytest.raises(SweepFolderError, match="name"):
         check_folder(renamed, tmp_path, renamed.runs(tmp_path))

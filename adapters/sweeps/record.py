@@ -77,6 +77,23 @@ def _respelled(data: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _difference(key: str, there: Any, now: Any) -> str:
+    """One changed field of the pre-registration, in words; claims by their ids.
+
+    >>> _difference("claims", [], [{"id": "M1"}, {"id": "M2"}])
+    'claims: none there, M1, M2 now'
+    >>> _difference("threshold", None, 300.0)
+    'threshold: None there, 300.0 now'
+    """
+    if key != "claims":
+        return f"{key}: {there!r} there, {now!r} now"
+    ids_there, ids_now = ([str(c.get("id")) for c in cs or []] for cs in (there, now))
+    if ids_there == ids_now:  # the same claims, some of them restated
+        changed = sorted({a.get("id") for a, b in zip(there, now, strict=True) if a != b})
+        return f"claims: {', '.join(map(str, changed))} changed"
+    return f"claims: {', '.join(ids_there) or 'none'} there, {', '.join(ids_now) or 'none'} now"
+
+
 def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
     """Refuse ``spec`` when running it into ``root`` would change results already there.
 
@@ -100,7 +117,7 @@ def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
         before, now = canonical(old), canonical(spec)
         changed = [k for k in ("name", *PREREGISTERED) if before.get(k) != now.get(k)]
         if changed:
-            shown = "; ".join(f"{k}: {before.get(k)!r} there, {now.get(k)!r} now" for k in changed)
+            shown = "; ".join(_difference(k, before.get(k), now.get(k)) for k in changed)
             raise SweepFolderError(
                 f"{root} holds the runs of another spec ({shown}): a changed name, score, "
                 "threshold or claim is another experiment; give it a new --out"
