@@ -9,7 +9,8 @@
 # LEA-V with the random advisor alone. Every configuration is `modern/reuse-hopper.yaml`'s but
 # for `total_steps`, so these runs' first 25,000 steps train as its runs' would.
 #
-# The seeds are 5-9, which no committed sweep has run. The claims and their bounds were chosen
+# The seeds are 5-9, which no committed run of TD3 or LEA-V on Hopper-v5 has used (only the
+# learning-parity DDPG runs went past seed 4). The claims and their bounds were chosen
 # from `modern/reuse-hopper.yaml`'s seeds 0-4 scored at 25,000 steps (M1 held there: 1.69
 # [1.19, 3.43]; M2 inconclusive; M3 held: 1.52 [1.06, 1.85]); this spec is written and
 # committed before any of its runs, so its verdicts test that reading on new seeds.

@@ -187,13 +187,19 @@ def test_the_main_job_trains_as_reuse_hoppers_runs_on_seeds_no_committed_sweep_r
             mine.pop(key, None), theirs.pop(key, None)
         assert mine == theirs, run.id
     assert main_job.base["total_steps"] == 25000 < reuse.base["total_steps"]
-    hopper_seeds = {
-        seed
-        for folder in (EXPERIMENTS.parent / "docs" / "results").iterdir()
-        if (spec := recorded_spec(folder)) is not None and spec.base.get("env_id") == "Hopper-v5"
-        for seed in spec.seeds
-    }
-    assert hopper_seeds and hopper_seeds.isdisjoint(main_job.seeds)
+    results = EXPERIMENTS.parent / "docs" / "results"
+    hopper_seeds = (
+        {  # every other committed sweep on Hopper-v5, and TD3's parity runs there
+            seed
+            for folder in results.iterdir()
+            if (spec := recorded_spec(folder)) is not None
+            and spec.name != main_job.name
+            and spec.base.get("env_id") == "Hopper-v5"
+            for seed in spec.seeds
+        }
+        | {int(p.name[4:]) for p in results.glob("learning-parity*/Hopper-v5/td3/*/seed*")}
+    )
+    assert hopper_seeds == {0, 1, 2, 3, 4} and hopper_seeds.isdisjoint(main_job.seeds)
     conditions = {"/".join(r.condition) for r in runs}
     assert {c.id for c in main_job.claims} == {"M1", "M2", "M3"}
     assert all({c.a, c.b} <= conditions for c in main_job.claims)
