@@ -120,7 +120,7 @@ def test_judge_reads_only_finished_runs(tmp_path):
 
 def test_the_report_prints_the_specs_verdicts_and_says_when_runs_are_missing(tmp_path):
     """``advice-gym report`` judges the claims the folder's spec states, as `judge` does."""
-    from adapters.sweeps.report import write_report
+    from adapters.sweeps.report import CLAIMS_END, CLAIMS_START, write_report
 
     claims = (
         Claim(id="G1", kind="ratio", a=ADVISED, b=NONE, bound=2.0, text="twice TD3"),
@@ -138,8 +138,7 @@ def test_the_report_prints_the_specs_verdicts_and_says_when_runs_are_missing(tmp
 
     def verdicts() -> dict[str, list[str]]:
         text = write_report(tmp_path, reps=300).read_text()
-        start, end = "<!-- --8<-- [start:claims] -->", "<!-- --8<-- [end:claims] -->"
-        rows = text[text.index(start) : text.index(end)].splitlines()[3:]
+        rows = text[text.index(CLAIMS_START) : text.index(CLAIMS_END)].splitlines()[3:]
         cells = [[c.strip() for c in row.split("|")[1:-1]] for row in rows]
         return {claim: rest for claim, *rest in cells}
 
