@@ -395,6 +395,7 @@ def test_the_report_gives_the_guided_policy_and_the_critic_check_per_condition(t
             critic, actual = 10.0 * (s + 1) * i, 5.0 * (s + 1) * i  # last 3: i = 3, 4, 5
             lines.append(f"{1000 * i},{50.0 * i},{guided},{critic},{actual},{7.0 + s + i}")
         (run.folder / "metrics.csv").write_text("\n".join(lines) + "\n")
+        (run.folder / "done.json").write_text("{}")
     rows = _table_rows(write_report(tmp_path, reps=200), "checks")
     cells = {key: [c.strip() for c in row.split("|")[3:-1]] for key, row in rows.items()}
     # guided, seed s: mean of 300 + s, 400 + s, 500 + s = 400 + s; the IQM of 400..404 is 402
@@ -405,3 +406,30 @@ def test_the_report_gives_the_guided_policy_and_the_critic_check_per_condition(t
     # collected 20 (s + 1), median 60
     for key in (" lea-v | strong ", " none | no-advice "):
         assert cells[key][3:] == ["120.0", "60.0", "2.00"]
+
+
+def test_a_run_still_training_is_in_no_table_of_the_report(tmp_path):
+    """A run without ``done.json`` would set its evaluations so far beside finished runs' last
+    ones: the report leaves it out, as the verdicts do, and names it with its last step."""
+    from adapters.sweeps.record import record_spec
+    from adapters.sweeps.report import write_report
+    from adapters.sweeps.spec import SweepSpec
+
+    spec = SweepSpec(name="training", methods=("none",), libraries={}, seeds=(0, 1, 2, 3, 4, 5))
+    record_spec(spec, tmp_path, 6)
+    for run in spec.runs(tmp_path):
+        run.folder.mkdir(parents=True)
+        evaluations = 3 if run.seed == 5 else 10  # seed 5 is still at 3,000 steps
+        level = 900.0 if run.seed == 5 else 100.0 + run.seed
+        rows = ["step,eval_return"] + [f"{1000 * i},{level}" for i in range(1, evaluations + 1)]
+        (run.folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+        if run.seed < 5:
+            (run.folder / "done.json").write_text("{}")
+    report = write_report(tmp_path, reps=200)
+    cells = [c.strip() for c in _table_lines(report)[0].split("|")[1:-1]]
+    # seeds 0-4 end at 100-104: mean 102, std 1.4; seed 5's 900 is nowhere
+    assert cells[2:4] == ["5", "102.0 ± 1.4"]
+    assert (
+        "Runs not finished (1), in no table or plot here: none/no-advice/default/seed5 "
+        "(at step 3000)" in report.read_text()
+    )

@@ -88,20 +88,24 @@ def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
 
 
 def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
-    """The sweep's spec, its conditions with the runs that have metrics, and the missing runs."""
+    """The sweep's spec, its conditions with their finished runs, and the runs not finished.
+
+    A run counts once it has finished (its ``done.json`` exists), as for the verdicts: a run
+    still training would put its evaluations so far beside other runs' last ones. Each run
+    not finished is named with the last step it evaluated, if any.
+    """
     spec = recorded_spec(root)  # spelled as today, whichever version recorded it
     if spec is None:
         raise FileNotFoundError(f"{root}: no spec.json (not a folder written by advice-gym sweep)")
     conditions: dict[tuple[str, str, str], Condition] = {}
-    missing: list[str] = []
+    unfinished: list[str] = []
     for run in spec.runs(root):
         metrics = run.folder / "metrics.csv"
-        if not metrics.exists():
-            missing.append(run.id)
-            continue
-        data = _read_metrics(metrics)
-        if len(data.get("eval_return", ())) == 0:
-            missing.append(run.id)
+        data = _read_metrics(metrics) if metrics.exists() else {}
+        evaluated = len(data.get("eval_return", ())) > 0
+        if not (run.folder / "done.json").exists() or not evaluated:
+            at = f" (at step {int(data['step'][-1])})" if evaluated else ""
+            unfinished.append(run.id + at)
             continue
         cond = conditions.setdefault(run.condition, Condition(*run.condition))
         if len(data["step"]) > len(cond.steps):
@@ -114,7 +118,7 @@ def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
             {k[len("gated_") :]: v for k, v in data.items() if k.startswith("gated_")}
         )
         cond.checks.append({k: v for k, v in data.items() if k in CHECKS})
-    return spec, list(conditions.values()), missing
+    return spec, list(conditions.values()), unfinished
 
 
 def _time_to(threshold: float, cond: Condition) -> float:
@@ -131,9 +135,9 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
     require("rliable.metrics", "experiments", "The sweep report")
     out = out or root
     out.mkdir(parents=True, exist_ok=True)
-    spec, conditions, missing = load_conditions(root)
+    spec, conditions, unfinished = load_conditions(root)
     if not conditions:
-        raise ValueError(f"{root}: no run has written metrics yet")
+        raise ValueError(f"{root}: no run has finished yet")
     last = spec.last_evaluations
     iqms = iqm_intervals({c.label + f" [{c.library}]": c.finals(last) for c in conditions}, reps)
     from advice_gym.algorithms.methods import method_named
@@ -190,8 +194,12 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
         ]
     lines += _claims_table(spec, root, reps)
     lines += _checks_table(conditions, last, spec.min_seeds, reps)
-    if missing:
-        lines += ["", f"Runs without metrics yet ({len(missing)}): " + ", ".join(missing)]
+    if unfinished:
+        lines += [
+            "",
+            f"Runs not finished ({len(unfinished)}), in no table or plot here: "
+            + ", ".join(unfinished),
+        ]
     lines += ["", "![learning curves](curves.png)", "", "![who acted](usage.png)", ""]
     _plot_curves(conditions, out / "curves.png", reps)
     _plot_usage(conditions, out / "usage.png")
