@@ -371,3 +371,32 @@ def test_10_the_sweep_bar_counts_steps_across_runs(tmp_path):
     bar = _StepProgress(runs, {**TINY, "total_steps": 200}, enabled=False)
     assert bar.bar.total == 400  # environment steps: 2 runs of 200
     bar.close()
+
+
+def test_10_a_mistyped_argument_is_one_line_with_where_the_help_is(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["sweep", "spec.yaml", "--jobs", "two"])
+    assert exit_.value.code == 2
+    error = _error(capsys)
+    assert error == (
+        "advice-gym sweep: error: argument --jobs: invalid int value: 'two' "
+        "(see advice-gym sweep --help)"
+    )
+    with pytest.raises(SystemExit):
+        main(["sweep", "spec.yaml", "--seeds", "3-1"])
+    assert "'3-1': a range runs from low to high" in _error(capsys)
+
+
+def test_6_only_and_seeds_train_exactly_the_runs_asked_for(tmp_path, capsys):
+    spec, out = _spec(tmp_path, seeds=[0, 1, 2]), tmp_path / "runs"
+    asked = ["--only", "lea-v/*", "--seeds", "1-2"]
+    assert main(["sweep", str(spec), "--out", str(out), *asked, "--dry-run"]) == 0
+    listed = capsys.readouterr().out.splitlines()
+    assert listed[:2] == ["lea-v/one/default/seed1", "lea-v/one/default/seed2"]
+    assert "6 runs under" in listed[2]  # all six were checked
+    assert main(["sweep", str(spec), "--out", str(out), *asked, "--jobs", "1", "--quiet"]) == 0
+    assert "2 runs finished now, 0 before" in capsys.readouterr().out
+    done = sorted(str(p.parent.relative_to(out)) for p in out.glob("**/done.json"))
+    assert done == ["lea-v/one/default/seed1", "lea-v/one/default/seed2"]
+    assert main(["sweep", str(spec), "--out", str(out), "--seeds", "0,5", "--quiet"]) == 2
+    assert _error(capsys).endswith("--seeds 5 not in the spec; its seeds: 0, 1, 2")

@@ -47,9 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
         >>> args.method, args.steps
         ('lea-p', 5000)
     """
-    from adapters.cli.help import HelpFormatter
+    from adapters.cli.help import HelpFormatter, OneLineParser
 
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="advice-gym",
         description="Reinforcement learning from unreliable advice.",
         formatter_class=HelpFormatter,

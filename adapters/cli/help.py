@@ -1,10 +1,12 @@
-"""What every ``--help`` of the command shares: the defaults shown beside each option."""
+"""What every command of the command line shares: the defaults shown beside each option in
+``--help``, and one line for a mistyped argument."""
 
 from __future__ import annotations
 
 import argparse
+from typing import NoReturn
 
-__all__ = ["HelpFormatter"]
+__all__ = ["HelpFormatter", "OneLineParser"]
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -16,3 +18,20 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         if action.default in (None, False, argparse.SUPPRESS) or "(default:" in text:
             return text
         return super()._get_help_string(action) or text
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse's parser, whose errors are one line (the usage stays in ``--help``).
+
+    Subcommands' parsers take this class from the parser that makes them.
+
+    >>> parser = OneLineParser(prog="advice-gym sweep")
+    >>> _ = parser.add_argument("--jobs", type=int)
+    >>> parser.parse_args(["--jobs", "x"])
+    Traceback (most recent call last):
+    SystemExit: 2
+    """
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``message`` as one line on stderr, with where the help is; exit with 2."""
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "run", "seed_list"]
 
 
 def add_parser(commands: Any) -> argparse.ArgumentParser:
@@ -67,8 +67,41 @@ def add_parser(commands: Any) -> argparse.ArgumentParser:
         help="train only the conditions matching this glob over method/library/variant, "
         "e.g. 'lea-v/strong/*' (repeatable); every run is still checked",
     )
+    parser.add_argument(
+        "--seeds",
+        type=seed_list,
+        metavar="LIST",
+        help="train only these seeds of the spec now, e.g. '0,2' or '2-4' (with --only: the "
+        "runs that match both); every run is still checked",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
+
+
+def seed_list(text: str) -> list[int]:
+    """The seeds of ``--seeds``: comma-separated numbers and ``a-b`` ranges, both ends in.
+
+    >>> seed_list("0,2-4")
+    [0, 2, 3, 4]
+    >>> seed_list("3-1")
+    Traceback (most recent call last):
+    argparse.ArgumentTypeError: '3-1': a range runs from low to high, e.g. 1-3
+    """
+    seeds: list[int] = []
+    for part in text.split(","):
+        low, dash, high = part.strip().partition("-")
+        try:
+            first, last = int(low), int(high if dash else low)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: seeds are numbers and ranges, e.g. 0,2-4"
+            ) from None
+        if first > last:
+            raise argparse.ArgumentTypeError(
+                f"{part.strip()!r}: a range runs from low to high, e.g. 1-3"
+            )
+        seeds.extend(s for s in range(first, last + 1) if s not in seeds)
+    return seeds
 
 
 def run(args: argparse.Namespace) -> int:
@@ -96,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
         runs = spec.runs(root)
         check_folder(spec, root, runs)
         check_runs(spec, runs)
-        for r in select_runs(runs, args.only or ()):
+        for r in select_runs(runs, args.only or (), args.seeds or ()):
             print(r.id + (" (done)" if (r.folder / DONE).exists() else ""))
         print(f"{len(runs)} runs under {root}, every one checked: none ran")
         return 0
@@ -109,6 +142,7 @@ def run(args: argparse.Namespace) -> int:
         address=args.address,
         seeds_per_stack=args.stack_seeds,
         only=args.only or (),
+        seeds=args.seeds or (),
         checkpoints=args.checkpoints,
         retries=args.retries,
     )

@@ -200,6 +200,7 @@ def run_sweep(
     address: str | None = None,
     seeds_per_stack: int = 1,
     only: Sequence[str] = (),
+    seeds: Sequence[int] = (),
     checkpoints: Path | None = None,
     retries: int = 2,
 ) -> list[RunOutcome]:
@@ -217,6 +218,8 @@ def run_sweep(
             (runs with ``max_episodes`` go alone; see `stacks`).
         only: glob patterns over ``method/library/variant``: train only the runs of the
             conditions they match now (the spec and its checks still cover every run).
+        seeds: train only these seeds of the spec now (all of them when empty), so that a
+            sitting can ask for exactly the runs that fit in it.
         checkpoints: ``ray``: a folder every node sees, where each task trains its run and
             checkpoints it, so that a retried task resumes; ``None`` (no shared file system):
             each task trains in a folder of its own on its node, and a retried task starts
@@ -233,7 +236,7 @@ def run_sweep(
     runs = spec.runs(root)
     check_folder(spec, root, runs)
     check_runs(spec, runs)
-    selected = select_runs(runs, only)
+    selected = select_runs(runs, only, seeds)
     pending = [r for r in selected if not (r.folder / DONE).exists()]
     record_spec(spec, root, added=sum(not r.folder.exists() for r in runs))
     outcomes: dict[str, RunOutcome] = {
@@ -260,17 +263,26 @@ def run_sweep(
     return [outcomes[r.id] for r in selected]
 
 
-def select_runs(runs: Sequence[Run], only: Sequence[str]) -> list[Run]:
-    """The runs whose condition ``method/library/variant`` matches one of ``only`` (all of
-    them when it is empty).
+def select_runs(
+    runs: Sequence[Run], only: Sequence[str] = (), seeds: Sequence[int] = ()
+) -> list[Run]:
+    """The runs whose condition ``method/library/variant`` matches one of ``only`` and whose
+    seed is one of ``seeds`` (an empty filter selects every run).
 
     Raises:
-        ValueError: a pattern that matches no condition.
+        ValueError: a pattern that matches no condition, or a seed the spec does not have.
+
+    >>> from adapters.sweeps.spec import Run
+    >>> runs = [Run(m, "strong", "default", s, Path(m), (), {}) for m in ("none", "lea-v")
+    ...         for s in (0, 1, 2)]
+    >>> [r.id for r in select_runs(runs, ["lea-v/*"], [0, 2])]
+    ['lea-v/strong/default/seed0', 'lea-v/strong/default/seed2']
+    >>> select_runs(runs, seeds=[7])
+    Traceback (most recent call last):
+    ValueError: --seeds 7 not in the spec; its seeds: 0, 1, 2
     """
     from fnmatch import fnmatchcase
 
-    if not only:
-        return list(runs)
     unmatched = [p for p in only if not any(fnmatchcase("/".join(r.condition), p) for r in runs)]
     if unmatched:
         conditions = sorted({"/".join(r.condition) for r in runs})
@@ -278,7 +290,19 @@ def select_runs(runs: Sequence[Run], only: Sequence[str]) -> list[Run]:
             f"--only pattern(s) {unmatched} match no condition; the conditions: "
             + ", ".join(conditions)
         )
-    return [r for r in runs if any(fnmatchcase("/".join(r.condition), p) for p in only)]
+    known = sorted({r.seed for r in runs})
+    missing = [s for s in seeds if s not in known]
+    if missing:
+        raise ValueError(
+            f"--seeds {', '.join(map(str, missing))} not in the spec; its seeds: "
+            + ", ".join(map(str, known))
+        )
+    return [
+        r
+        for r in runs
+        if (not only or any(fnmatchcase("/".join(r.condition), p) for p in only))
+        and (not seeds or r.seed in seeds)
+    ]
 
 
 def _run_in_pool(
