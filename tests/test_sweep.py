@@ -152,7 +152,10 @@ def test_a_run_failing_as_it_starts_is_reported_and_the_others_finish(tmp_path, 
     assert failed in captured.err
     assert (root / "finetune/random-1/default/seed0/error.log").exists()
     assert main(["report", str(root), "--reps", "200"]) == 0
-    assert "finetune/random-1/default/seed0" in (root / "report.md").read_text()  # missing
+    missing = (
+        "Runs with no evaluation yet (2), by condition: finetune/random-1/default (seeds 0, 1)"
+    )
+    assert missing in (root / "report.md").read_text()
 
 
 def test_a_run_held_by_a_live_process_is_left_to_it(tmp_path):
@@ -415,10 +418,16 @@ def test_a_run_still_training_is_in_no_table_of_the_report(tmp_path):
     from adapters.sweeps.report import write_report
     from adapters.sweeps.spec import SweepSpec
 
-    spec = SweepSpec(name="training", methods=("none",), libraries={}, seeds=(0, 1, 2, 3, 4, 5))
-    record_spec(spec, tmp_path, 6)
+    seeds = (0, 1, 2, 3, 4, 5, 6, 7, 8, 9)
+    spec = SweepSpec(name="training", methods=("none",), libraries={}, seeds=seeds)
+    record_spec(spec, tmp_path, 10)
     for run in spec.runs(tmp_path):
+        if run.seed in (6, 7, 9):  # not started
+            continue
         run.folder.mkdir(parents=True)
+        if run.seed == 8:  # started, not evaluated yet
+            (run.folder / "metrics.csv").write_text("step,eval_return\n")
+            continue
         evaluations = 3 if run.seed == 5 else 10  # seed 5 is still at 3,000 steps
         level = 900.0 if run.seed == 5 else 100.0 + run.seed
         rows = ["step,eval_return"] + [f"{1000 * i},{level}" for i in range(1, evaluations + 1)]
@@ -432,4 +441,8 @@ def test_a_run_still_training_is_in_no_table_of_the_report(tmp_path):
     assert (
         "Runs not finished (1), in no table or plot here: none/no-advice/default/seed5 "
         "(at step 3000)" in report.read_text()
+    )
+    assert (
+        "Runs with no evaluation yet (4), by condition: none/no-advice/default (seeds 6-9)"
+        in report.read_text()
     )

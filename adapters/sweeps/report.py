@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from adapters._optional import require
 from adapters.sweeps.record import recorded_spec
-from adapters.sweeps.spec import NO_LIBRARY, SweepSpec
+from adapters.sweeps.spec import NO_LIBRARY, Run, SweepSpec
 from adapters.sweeps.statistics import (
     EMA_SPAN,
     ema,
@@ -37,6 +37,7 @@ __all__ = [
     "ema",
     "interval_estimates",
     "load_conditions",
+    "seed_ranges",
     "write_report",
     "write_run_report",
 ]
@@ -87,25 +88,26 @@ def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
     }
 
 
-def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
+def load_conditions(
+    root: Path,
+) -> tuple[SweepSpec, list[Condition], list[tuple[Run, int | None]]]:
     """The sweep's spec, its conditions with their finished runs, and the runs not finished.
 
     A run counts once it has finished (its ``done.json`` exists), as for the verdicts: a run
     still training would put its evaluations so far beside other runs' last ones. Each run
-    not finished is named with the last step it evaluated, if any.
+    not finished comes with the last step it evaluated (``None``: no evaluation yet).
     """
     spec = recorded_spec(root)  # spelled as today, whichever version recorded it
     if spec is None:
         raise FileNotFoundError(f"{root}: no spec.json (not a folder written by advice-gym sweep)")
     conditions: dict[tuple[str, str, str], Condition] = {}
-    unfinished: list[str] = []
+    unfinished: list[tuple[Run, int | None]] = []
     for run in spec.runs(root):
         metrics = run.folder / "metrics.csv"
         data = _read_metrics(metrics) if metrics.exists() else {}
         evaluated = len(data.get("eval_return", ())) > 0
         if not (run.folder / "done.json").exists() or not evaluated:
-            at = f" (at step {int(data['step'][-1])})" if evaluated else ""
-            unfinished.append(run.id + at)
+            unfinished.append((run, int(data["step"][-1]) if evaluated else None))
             continue
         cond = conditions.setdefault(run.condition, Condition(*run.condition))
         if len(data["step"]) > len(cond.steps):
@@ -119,6 +121,50 @@ def load_conditions(root: Path) -> tuple[SweepSpec, list[Condition], list[str]]:
         )
         cond.checks.append({k: v for k, v in data.items() if k in CHECKS})
     return spec, list(conditions.values()), unfinished
+
+
+def _unfinished_lines(unfinished: list[tuple[Run, int | None]]) -> list[str]:
+    """The report's lines on the runs not in it: those evaluated so far, each with its last
+    step, then those with no evaluation yet, by condition."""
+    lines: list[str] = []
+    training = [f"{run.id} (at step {step})" for run, step in unfinished if step is not None]
+    if training:
+        lines += [
+            "",
+            f"Runs not finished ({len(training)}), in no table or plot here: "
+            + ", ".join(training),
+        ]
+    waiting: dict[str, list[int]] = {}
+    for run, step in unfinished:
+        if step is None:
+            waiting.setdefault("/".join(run.condition), []).append(run.seed)
+    if waiting:
+        count = sum(len(seeds) for seeds in waiting.values())
+        lines += [
+            "",
+            f"Runs with no evaluation yet ({count}), by condition: "
+            + "; ".join(
+                f"{cond} (seed{'s' if len(seeds) > 1 else ''} {seed_ranges(seeds)})"
+                for cond, seeds in waiting.items()
+            ),
+        ]
+    return lines
+
+
+def seed_ranges(seeds: list[int]) -> str:
+    """``seeds`` as sorted numbers and ranges of three or more.
+
+    >>> seed_ranges([4, 0, 1, 2, 6, 7])
+    '0-2, 4, 6, 7'
+    """
+    ordered, parts = sorted(set(seeds)), []
+    start = 0
+    for i in range(1, len(ordered) + 1):
+        if i == len(ordered) or ordered[i] != ordered[i - 1] + 1:
+            block = ordered[start:i]
+            parts += [f"{block[0]}-{block[-1]}"] if len(block) >= 3 else [str(s) for s in block]
+            start = i
+    return ", ".join(parts)
 
 
 def _time_to(threshold: float, cond: Condition) -> float:
@@ -194,12 +240,7 @@ def write_report(root: Path, out: Path | None = None, *, reps: int = 2000) -> Pa
         ]
     lines += _claims_table(spec, root, reps)
     lines += _checks_table(conditions, last, spec.min_seeds, reps)
-    if unfinished:
-        lines += [
-            "",
-            f"Runs not finished ({len(unfinished)}), in no table or plot here: "
-            + ", ".join(unfinished),
-        ]
+    lines += _unfinished_lines(unfinished)
     lines += ["", "![learning curves](curves.png)", "", "![who acted](usage.png)", ""]
     _plot_curves(conditions, out / "curves.png", reps)
     _plot_usage(conditions, out / "usage.png")
