@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import json
+import time
 import warnings
 
 import gymnasium as gym
@@ -382,3 +384,39 @@ def test_every_evaluation_logs_the_critic_beside_the_returns_it_estimates(tmp_pa
     with open(tmp_path / "b" / "none" / "metrics.csv") as handle:
         row = next(csv.DictReader(handle))
     assert "eval_value_critic" not in row and np.isfinite(float(row["eval_return"]))
+
+
+def test_the_done_record_keeps_cpu_time_which_a_pause_does_not_add_to(tmp_path, monkeypatch):
+    """The wall time counts a paused or crowded process; the CPU time, what training used."""
+    evaluate = Trainer._evaluate
+
+    def paused(self, *args, **kwargs):  # as a process stopped for 0.2 s at every evaluation
+        time.sleep(0.2)
+        return evaluate(self, *args, **kwargs)
+
+    monkeypatch.setattr(Trainer, "_evaluate", paused)
+    config = _pendulum_config(tmp_path, "none", 1000, eval_every=250, checkpoint_every=500)
+    Trainer(config).run(stop_after_steps=600)
+    first = torch.load(config.out_dir / "checkpoint.pt", weights_only=False)["counters"]
+    resumed = Trainer(config).run()
+    done = json.loads((config.out_dir / "done.json").read_text())
+    assert done["cpu_seconds"] == resumed.cpu_seconds and done["cpu_seconds"] > first["cpu_s"] > 0
+    # four evaluations slept 0.8 s in all: wall time only
+    assert done["train_seconds"] - done["cpu_seconds"] >= 0.7
+
+
+def test_a_stack_shares_its_cpu_time_among_its_seeds(tmp_path):
+    from advice_gym.algorithms.stacked_trainer import StackedTrainer
+
+    configs = [
+        pendulum_config(tmp_path / f"s{seed}", "none", 600, seed=seed, eval_every=300)
+        for seed in (0, 1)
+    ]
+    stack = StackedTrainer(configs)
+    before = time.process_time()
+    results = stack.run()
+    used = time.process_time() - before
+    shares = [r.cpu_seconds for r in results]
+    assert shares[0] == pytest.approx(shares[1], abs=0.2)
+    # the loop's CPU time, split, not counted twice (each share rounded to 0.1 s)
+    assert 0.5 * used <= sum(shares) <= used + 0.1

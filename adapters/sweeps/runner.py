@@ -152,6 +152,7 @@ def _train(runs: Sequence[Run], base: dict[str, Any], threads: int) -> list[RunO
                 "steps": result.steps,
                 "final_return": result.final_return,
                 "train_seconds": result.train_seconds,
+                "cpu_seconds": result.cpu_seconds,
             }
             if len(runs) > 1:
                 summary["stacked_with"] = [r.id for r in runs if r is not run]

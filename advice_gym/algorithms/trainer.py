@@ -167,6 +167,10 @@ class TrainResult:
     steps: int
     train_seconds: float
     """Wall seconds spent training, over every sitting of a resumed run."""
+    cpu_seconds: float | None = None
+    """CPU seconds of the training process over those sittings, a stack's shared equally by
+    its seeds; unlike the wall time, neither a busy machine nor a paused process adds to it
+    (``None``: a run finished by a version that did not record it)."""
     already_complete: bool = False
     """The folder held this run finished: nothing was trained."""
 
@@ -258,8 +262,11 @@ class Trainer:
         self.last_return = float("nan")
         self.best_return = -float("inf")
         self.elapsed_before = 0.0  # wall seconds of the earlier sittings of a resumed run
+        self.cpu_before = 0.0  # and their CPU seconds
         self._boundary: dict[str, Any] | None = None  # see _remember_boundary
         self._sitting_start = time.perf_counter()
+        self._sitting_cpu_start = time.process_time()
+        self._sharing = 1  # the seeds training in this process with it, itself included
 
     # ------------------------------------------------------------------ checkpoints
     def _state(self, *, with_buffer: bool = True) -> dict[str, Any]:
@@ -276,6 +283,7 @@ class Trainer:
                 "last_return": self.last_return,
                 "best_return": self.best_return,
                 "elapsed_s": self.elapsed_s,
+                "cpu_s": self.cpu_s,
             },
             "window": self.window.copy(),
             "rows": list(self.rows),
@@ -310,6 +318,7 @@ class Trainer:
         self.last_return = float(counters["last_return"])
         self.best_return = float(counters["best_return"])
         self.elapsed_before = float(counters.get("elapsed_s", 0.0))
+        self.cpu_before = float(counters.get("cpu_s", 0.0))
         self.window = np.asarray(state["window"]).astype(np.int64)
         self.rows = [dict(r) for r in state["rows"]]
         if self.gate is not None:
@@ -419,6 +428,7 @@ class Trainer:
             "final_return": result.final_return,
             "best_return": result.best_return,
             "train_seconds": result.train_seconds,
+            "cpu_seconds": result.cpu_seconds,
         }
         atomic_write(self.out_dir / DONE_FILE, (json.dumps(record, indent=2) + "\n").encode())
 
@@ -444,6 +454,12 @@ class Trainer:
     def elapsed_s(self) -> float:
         """Wall seconds spent training this run, over all its sittings."""
         return self.elapsed_before + time.perf_counter() - self._sitting_start
+
+    @property
+    def cpu_s(self) -> float:
+        """CPU seconds of the training process spent on this run, over all its sittings (a
+        stack's, divided by its seeds)."""
+        return self.cpu_before + (time.process_time() - self._sitting_cpu_start) / self._sharing
 
     def _start(self) -> tuple[Any, dict[str, Any]]:
         """Reset the env for the current episode, and the clock of the steps/s column."""
@@ -661,10 +677,13 @@ class Trainer:
             student = student_file if student_file.exists() else None
             final, best_return = float(done["final_return"]), float(done["best_return"])
             steps, seconds = int(done["steps"]), float(done["train_seconds"])
+            cpu = done.get("cpu_seconds")
+            cpu_seconds = None if cpu is None else float(cpu)
         else:
             student = self._save_student(self.out_dir / "student.safetensors")
             final, best_return = self.last_return, self.best_return
             steps, seconds = self.step, round(self.elapsed_s, 1)
+            cpu_seconds = round(self.cpu_s, 1)
         best = self.out_dir / "student_best.safetensors"
         return TrainResult(
             out_dir=self.out_dir,
@@ -676,6 +695,7 @@ class Trainer:
             best_return=best_return,
             steps=steps,
             train_seconds=seconds,
+            cpu_seconds=cpu_seconds,
             already_complete=already_complete,
         )
 
@@ -727,6 +747,7 @@ def train_in_lockstep(
     bar = _progress(cfg.total_steps, lead.step, enabled=cfg.progress)
     for seed in seeds:
         seed._sitting_start = time.perf_counter()
+        seed._sitting_cpu_start, seed._sharing = time.process_time(), len(seeds)
     finished = False
     try:
         observations = [s._start() for s in seeds]
