@@ -74,6 +74,31 @@ def test_an_advisor_is_closed_below_the_students_interval_and_reopened_when_it_r
     assert gate.open_mask().tolist() == [True, True]
 
 
+def test_the_metrics_hold_the_inputs_of_the_decision():
+    gate = _gate()
+    _segments(gate, AGENT, [0.0, 0.1, -0.1, 0.05])
+    _segments(gate, 0, [-1.0, -1.1, -0.9])
+    _segments(gate, 1, [0.0, 0.2])  # two segments: an interval, too few to judge
+    row = gate.window_metrics(steps=9)
+    assert row["gate_segments_a"] == 3 and row["gate_segments_b"] == 2
+    assert row["gate_segments_student"] == 4
+    # by hand: a's worths -1, -1.1, -0.9 (V = 0 at s = [0]): mean -1, sd 0.1, se 0.1 / sqrt 3
+    assert row["gate_upper_a"] == pytest.approx(-1.0 + 1.96 * 0.1 / np.sqrt(3), abs=1e-4)
+    student = np.array([0.0, 0.1, -0.1, 0.05])
+    low = student.mean() - 1.96 * student.std(ddof=1) / 2
+    assert row["gate_lower_student"] == pytest.approx(low, abs=1e-4)
+    # the rule, from the logged columns alone, gives the gate's own mask
+    rule = [
+        not (
+            row[f"gate_segments_{n}"] >= 3
+            and row["gate_segments_student"] >= 3
+            and row[f"gate_upper_{n}"] < row["gate_lower_student"]
+        )
+        for n in ("a", "b")
+    ]
+    assert rule == gate.open_mask().tolist() == [False, True]
+
+
 def test_too_few_segments_never_close_an_advisor():
     gate = _gate(min_segments=5)
     _segments(gate, AGENT, [0.0, 0.1, -0.1, 0.05, 0.0])
@@ -147,7 +172,7 @@ def test_a_gate_that_never_closes_changes_nothing_but_its_columns(tmp_path):
     never = _run(tmp_path, "never", z=1e9, min_segments=2)
     for a, b in zip(plain, never, strict=True):
         assert float(b["gated_push"]) == 0.0 and float(b["gated_random"]) == 0.0
-        kept = {k: v for k, v in b.items() if not k.startswith(("gated_", "worth_"))}
+        kept = {k: v for k, v in b.items() if not k.startswith(("gate", "worth_"))}
         assert {k: v for k, v in a.items() if k != "steps_per_s"} == {
             k: v for k, v in kept.items() if k != "steps_per_s"
         }
@@ -157,6 +182,7 @@ def test_a_gating_run_records_when_its_advisors_were_closed_and_resumes_exactly(
     gate = {"z": 0.01, "min_segments": 2, "window": 10, "probe": 0.2}
     straight = _run(tmp_path, "straight", **gate)
     assert "worth_push" in straight[-1] and "worth_random" in straight[-1]
+    assert int(straight[-1]["gate_segments_student"]) == 10  # a full window
     gated = [float(r["gated_push"]) + float(r["gated_random"]) for r in straight]
     assert all(0.0 <= g <= 2.0 for g in gated) and sum(gated) > 0.0
     _run(tmp_path, "resumed", stop=700, **gate)
@@ -179,3 +205,60 @@ def test_the_run_report_draws_when_each_advisor_was_gated(tmp_path):
     shown = f"{float(last['gated_push']):.2f} | {float(last['gated_random']):.2f}"
     assert f"{float(last['acted_student']):.2f} | {shown} |" in report
     assert (tmp_path / "gated" / "usage.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_gate_check_script_reads_a_trained_runs_decision_and_leaves_its_folder(
+    tmp_path, capsys
+):
+    import importlib.util
+    from pathlib import Path
+
+    from adapters.runs import library_for_config
+    from advice_gym.algorithms.common.checkpoint import load_checkpoint
+
+    out = tmp_path / "gated" / "seed0"
+    config = load_config(
+        overrides={
+            "env_id": "Hopper-v5",
+            "total_steps": 600,
+            "eval_every": 600,
+            "eval_episodes": 1,
+            "checkpoint_every": 600,
+            "progress": False,
+            "tensorboard": False,
+            "agent.algorithm": "td3",
+            "agent.hidden_sizes": [16],
+            "agent.warmup_steps": 200,
+            "advice.method": "lea-v",
+            "advice.reuse_prob": 1.0,
+            "advice.commitment": 2,
+            "advice.advisors": [{"format": "zoo", "path": "ddpg-Hopper-strong"}],
+            "advice.gate": {"z": 0.01, "min_segments": 2, "window": 10, "probe": 0.2},
+            "out_dir": str(out),
+        }
+    )
+    trainer = Trainer(config, library_for_config(config))
+    trainer.run()
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    path = Path(__file__).resolve().parent.parent / "experiments" / "gate_check.py"
+    module_spec = importlib.util.spec_from_file_location("gate_check", path)
+    script = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(script)
+    script.main([str(out)])
+    header, rule, *lines = capsys.readouterr().out.strip().splitlines()
+    assert header.startswith("| run | step | actor | segments |") and rule.startswith("|---|")
+    cells = [[c.strip() for c in line.split("|")[2:-1]] for line in lines]  # from the step on
+    saved_step = int(load_checkpoint(out / "checkpoint.pt")["counters"]["step"])
+    assert [int(c[0]) for c in cells] == [saved_step] * 3 and 400 < saved_step <= 600
+    assert [c[1] for c in cells] == ["ddpg-Hopper-strong", "random", "student"]
+    saved = load_checkpoint(out / "checkpoint.pt")["gate"]  # the final checkpoint, by hand
+    worths = [np.asarray(w, dtype=np.float64) for w in saved["worths"]]
+    assert [int(c[2]) for c in cells] == [len(w) for w in worths]
+    for row, w in zip(cells, worths, strict=True):
+        assert float(row[3]) == pytest.approx(w.mean(), abs=0.006)
+        assert float(row[4]) == pytest.approx(w.std(ddof=1), abs=0.006)
+    for row, is_open in zip(cells[:2], np.asarray(saved["open"]), strict=True):
+        assert row[7].split()[0] == ("open" if is_open else "closed")
+        if row[7] in ("open", "closed"):  # enough segments: the margin's sign is the state
+            assert (float(row[6]) > 0) == (row[7] == "closed")
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before

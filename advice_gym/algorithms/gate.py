@@ -131,10 +131,15 @@ class AdvisorGate:
         self._segment = None
         self._open = self._decide()
 
+    def recent(self, actor: int) -> NDArray[np.float64]:
+        """The worths of the last ``window`` segments of an advisor (its index) or of the
+        student (`AGENT`), oldest first."""
+        return np.asarray(self.worths[self._slot(actor)], dtype=np.float64)
+
     def worth(self, actor: int) -> Worth | None:
         """The recent worth of an advisor (its index) or of the student (`AGENT`), once it has
         two segments."""
-        values = np.asarray(self.worths[self._slot(actor)], dtype=np.float64)
+        values = self.recent(actor)
         if len(values) < 2:
             return None
         return Worth(
@@ -175,15 +180,43 @@ class AdvisorGate:
 
     # ---------------------------------------------------------------- metrics and checkpoints
     def window_metrics(self, steps: int) -> dict[str, float]:
-        """``gated_<name>`` (the share of this window's ``steps`` it was closed) and
-        ``worth_<name>`` (its recent mean advantage less the student's), then a new window."""
+        """The gate's columns of a metrics row, then a new window.
+
+        Per advisor: ``gated_<name>``, the share of this window's ``steps`` it was closed;
+        ``worth_<name>``, its recent mean advantage less the student's; and the inputs of the
+        decision as it stands now, ``gate_segments_<name>`` (its segments in the window) and
+        ``gate_upper_<name>`` (the upper end of its interval). For the student,
+        ``gate_segments_student`` and ``gate_lower_student``. An advisor is closed when both
+        counts reach ``min_segments`` and its upper end lies below the student's lower end.
+
+        Examples:
+            >>> from advice_gym.algorithms.common.config import GateConfig
+            >>> gate = AdvisorGate(["bad"], GateConfig(min_segments=2), 0.9,
+            ...                    value=lambda states: np.zeros(len(states)))
+            >>> s = np.zeros(2)
+            >>> for actor, reward in ((0, -1.0), (0, -1.2), (AGENT, 0.1), (AGENT, 0.0)):
+            ...     gate.observe(s, actor, reward, s, terminated=True, truncated=False,
+            ...                  student_steps=1)
+            >>> row = gate.window_metrics(steps=4)
+            >>> row["gate_segments_bad"], row["gate_upper_bad"], row["gate_lower_student"]
+            (2, -0.904, -0.048)
+            >>> row["gated_bad"]  # closed after the student's second segment: 1 step of 4
+            0.25
+        """
         row: dict[str, float] = {}
         student = self.worth(AGENT)
+        z = self.config.z
         for k, name in enumerate(self.names):
             row[f"gated_{name}"] = round(float(self.closed_steps[k]) / max(steps, 1), 4)
             worth = self.worth(k)
             if worth is not None and student is not None:
                 row[f"worth_{name}"] = round(worth.mean - student.mean, 4)
+            row[f"gate_segments_{name}"] = len(self.recent(k))
+            if worth is not None:
+                row[f"gate_upper_{name}"] = round(worth.interval(z)[1], 4)
+        row["gate_segments_student"] = len(self.recent(AGENT))
+        if student is not None:
+            row["gate_lower_student"] = round(student.interval(z)[0], 4)
         self.closed_steps[:] = 0
         return row
 
