@@ -101,3 +101,44 @@ def pendulum_config(out_dir, method: str = "none", steps: int = 5000, **override
     }
     settings.update(overrides)
     return load_config(overrides=settings)
+
+
+def trained_hopper_run(out_dir, steps: int = 400, **overrides):
+    """A finished short Hopper-v5 run of LEA-V with the zoo's strong advisor (TD3, one hidden
+    layer of 16, 200 warm-up steps, evaluated and checkpointed at its end), with dotted
+    ``overrides`` on top: its `Trainer`, for the scripts that read a run's folder."""
+    from adapters.runs import library_for_config
+    from advice_gym.algorithms import Trainer, load_config
+
+    settings = {
+        "env_id": "Hopper-v5",
+        "total_steps": steps,
+        "eval_every": steps,
+        "eval_episodes": 1,
+        "checkpoint_every": steps,
+        "progress": False,
+        "tensorboard": False,
+        "agent.algorithm": "td3",
+        "agent.hidden_sizes": [16],
+        "agent.warmup_steps": 200,
+        "advice.method": "lea-v",
+        "advice.advisors": [{"format": "zoo", "path": "ddpg-Hopper-strong"}],
+        "out_dir": str(out_dir),
+    }
+    settings.update(overrides)
+    config = load_config(overrides=settings)
+    trainer = Trainer(config, library_for_config(config))
+    trainer.run()
+    return trainer
+
+
+def experiment_script(name: str):
+    """The module of ``experiments/<name>.py``, loaded from its file."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "experiments" / f"{name}.py"
+    module_spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(module_spec)
+    module_spec.loader.exec_module(module)
+    return module

@@ -10,7 +10,7 @@ import pytest
 
 pytest.importorskip("torch")
 
-from conftest import pendulum_config
+from conftest import experiment_script, pendulum_config, trained_hopper_run
 
 from advice_gym import AGENT, CallableAdvisor
 from advice_gym.algorithms import ConfigError, Trainer, load_config
@@ -210,40 +210,15 @@ def test_the_run_report_draws_when_each_advisor_was_gated(tmp_path):
 def test_the_gate_check_script_reads_a_trained_runs_decision_and_leaves_its_folder(
     tmp_path, capsys
 ):
-    import importlib.util
-    from pathlib import Path
-
-    from adapters.runs import library_for_config
+    pytest.importorskip("mujoco")
     from advice_gym.algorithms.common.checkpoint import load_checkpoint
 
     out = tmp_path / "gated" / "seed0"
-    config = load_config(
-        overrides={
-            "env_id": "Hopper-v5",
-            "total_steps": 600,
-            "eval_every": 600,
-            "eval_episodes": 1,
-            "checkpoint_every": 600,
-            "progress": False,
-            "tensorboard": False,
-            "agent.algorithm": "td3",
-            "agent.hidden_sizes": [16],
-            "agent.warmup_steps": 200,
-            "advice.method": "lea-v",
-            "advice.reuse_prob": 1.0,
-            "advice.commitment": 2,
-            "advice.advisors": [{"format": "zoo", "path": "ddpg-Hopper-strong"}],
-            "advice.gate": {"z": 0.01, "min_segments": 2, "window": 10, "probe": 0.2},
-            "out_dir": str(out),
-        }
-    )
-    trainer = Trainer(config, library_for_config(config))
-    trainer.run()
+    gate = {"z": 0.01, "min_segments": 2, "window": 10, "probe": 0.2}
+    overrides = {"advice.reuse_prob": 1.0, "advice.commitment": 2, "advice.gate": gate}
+    trained_hopper_run(out, steps=600, **overrides)
     before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
-    path = Path(__file__).resolve().parent.parent / "experiments" / "gate_check.py"
-    module_spec = importlib.util.spec_from_file_location("gate_check", path)
-    script = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(script)
+    script = experiment_script("gate_check")
     script.main([str(out)])
     header, rule, *lines = capsys.readouterr().out.strip().splitlines()
     assert header.startswith("| run | step | actor | segments |") and rule.startswith("|---|")

@@ -10,6 +10,8 @@ import pytest
 pytest.importorskip("torch")
 pytest.importorskip("mujoco")
 
+from conftest import experiment_script, trained_hopper_run
+
 from advice_gym import CallableAdvisor, GuidedEnv
 from advice_gym.algorithms import TD3, AgentConfig
 from advice_gym.algorithms.selection_check import check_selection, replayed_return
@@ -99,35 +101,10 @@ def test_an_oracle_critic_always_hits_and_its_opposite_never(sign, hit_rate):
 def test_the_script_checks_a_trained_run_from_its_folder_and_leaves_the_folder_as_it_was(
     tmp_path, capsys
 ):
-    import importlib.util
-    from pathlib import Path
-
-    from advice_gym.algorithms import Trainer, load_config
-
     out = tmp_path / "lea-v" / "seed0"
-    config = load_config(
-        overrides={
-            "env_id": "Hopper-v5",
-            "total_steps": 400,
-            "eval_every": 400,
-            "eval_episodes": 1,
-            "checkpoint_every": 400,
-            "agent.algorithm": "td3",
-            "agent.hidden_sizes": [16],
-            "agent.warmup_steps": 200,
-            "advice.method": "lea-v",
-            "advice.advisors": [{"format": "zoo", "path": "ddpg-Hopper-strong"}],
-            "out_dir": str(out),
-        }
-    )
-    from adapters.runs import library_for_config
-
-    Trainer(config, library_for_config(config)).run()
+    trained_hopper_run(out)
     before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
-    path = Path(__file__).resolve().parent.parent / "experiments" / "selection_check.py"
-    module_spec = importlib.util.spec_from_file_location("selection_check", path)
-    script = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(script)
+    script = experiment_script("selection_check")
     script.main([str(out), "--episodes", "1", "--every", "20"])
     header, rule, row = capsys.readouterr().out.strip().splitlines()
     assert header.startswith("| run | states | hit rate |") and rule.startswith("|---|")
