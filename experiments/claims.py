@@ -15,11 +15,12 @@ verdict needs 5 seeds a side, a claim against a fixed level needs some run near 
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
 
+from adapters.cli import one_line_errors
 from adapters.sweeps.record import recorded_spec
 from adapters.sweeps.report import ACTUAL, CRITIC, Q_MEAN, load_conditions
 from adapters.sweeps.spec import Claim
@@ -186,11 +187,19 @@ def critic_values(root: Path) -> list[tuple[str, str, float, float, float, float
     return rows
 
 
-def main() -> None:
-    root = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/results")
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog=Path(__file__).name, description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "root", type=Path, nargs="?", default=Path("docs/results"), help="a folder of sweeps"
+    )
+    root = parser.parse_args(argv).root
+    with one_line_errors(parser.prog):
+        if not root.is_dir():
+            raise ValueError(f"{root}: no such folder")
+        verdicts = claims(root)
     print("| sweep | " + " | ".join(VERDICT_HEADER) + " |")
     print("|---" * (len(VERDICT_HEADER) + 1) + "|")
-    for sweep, v in claims(root):
+    for sweep, v in verdicts:
         print("| " + " | ".join([sweep, *v.cells()]) + " |")
     print()
     print(

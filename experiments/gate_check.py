@@ -22,6 +22,7 @@ from pathlib import Path
 
 import yaml
 
+from adapters.cli import one_line_errors
 from adapters.runs import library_for_config
 from advice_gym.algorithms.gate import AdvisorGate
 from advice_gym.algorithms.methods import read_config
@@ -72,12 +73,13 @@ def rows(folder: Path, step: int, gate: AdvisorGate) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog=Path(__file__).name, description=__doc__.split("\n")[0])
     parser.add_argument("runs", nargs="+", type=Path, help="run folders (seed<N>)")
     args = parser.parse_args(argv)
     print(HEADER)
     for folder in args.runs:
-        gate, step = restored_gate(folder)
+        with one_line_errors(parser.prog):
+            gate, step = restored_gate(folder)
         print("\n".join(rows(folder, step, gate)), flush=True)
 
 

@@ -9,10 +9,11 @@ The copy is itself a sweep folder: ``advice-gym report`` reads it, and a sweep r
 
 from __future__ import annotations
 
+import argparse
 import shutil
-import sys
 from pathlib import Path
 
+from adapters.cli import one_line_errors
 from adapters.sweeps.report import write_report
 from adapters.sweeps.runner import DONE
 
@@ -20,7 +21,13 @@ KEPT = ("metrics.csv", "config.json", "config.yaml", DONE)
 
 
 def publish(sweep: Path, into: Path) -> int:
-    """Copy the finished runs of ``sweep`` into ``into``; return how many."""
+    """Copy the finished runs of ``sweep`` into ``into``; return how many.
+
+    Raises:
+        ValueError: ``sweep`` is not a sweep's folder (it has no ``spec.json``).
+    """
+    if not (sweep / "spec.json").is_file():
+        raise ValueError(f"{sweep}: not a sweep's folder (it has no spec.json)")
     into.mkdir(parents=True, exist_ok=True)
     shutil.copy2(sweep / "spec.json", into / "spec.json")
     if (sweep / "spec-history.jsonl").exists():
@@ -37,11 +44,14 @@ def publish(sweep: Path, into: Path) -> int:
     return finished
 
 
-def main() -> None:
-    if len(sys.argv) != 3:
-        raise SystemExit("usage: python experiments/publish.py SWEEP_FOLDER RESULTS_FOLDER")
-    sweep, into = Path(sys.argv[1]), Path(sys.argv[2])
-    print(f"{publish(sweep, into)} finished runs of {sweep} copied to {into}, with its report")
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog=Path(__file__).name, description=__doc__.split("\n")[0])
+    parser.add_argument("sweep", type=Path, help="the sweep's folder (runs/<spec name>)")
+    parser.add_argument("into", type=Path, help="the results folder to copy it into")
+    args = parser.parse_args(argv)
+    with one_line_errors(parser.prog):
+        finished = publish(args.sweep, args.into)
+    print(f"{finished} finished runs of {args.sweep} copied to {args.into}, with its report")
 
 
 if __name__ == "__main__":

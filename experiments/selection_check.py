@@ -18,6 +18,7 @@ from pathlib import Path
 
 import yaml
 
+from adapters.cli import one_line_errors
 from adapters.runs import library_for_config
 from advice_gym.algorithms.critic_check import CriticCheck
 from advice_gym.algorithms.lea import LEAOptions
@@ -53,7 +54,7 @@ def check_run(folder: Path, *, episodes: int, every: int, seed: int) -> Selectio
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog=Path(__file__).name, description=__doc__.split("\n")[0])
     parser.add_argument("runs", nargs="+", type=Path, help="run folders (seed<N>)")
     parser.add_argument("--episodes", type=int, default=3, help="student episodes per run")
     parser.add_argument("--every", type=int, default=25, help="check one state in this many")
@@ -62,7 +63,8 @@ def main(argv: list[str] | None = None) -> None:
     printed_header = False
     for folder in args.runs:
         start = time.perf_counter()
-        check = check_run(folder, episodes=args.episodes, every=args.every, seed=args.seed)
+        with one_line_errors(parser.prog):
+            check = check_run(folder, episodes=args.episodes, every=args.every, seed=args.seed)
         cells = columns(check)
         if not printed_header:
             print("| run | " + " | ".join(cells) + " | seconds |")

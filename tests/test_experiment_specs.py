@@ -138,6 +138,41 @@ def test_the_claims_are_judged_from_the_sweeps(tmp_path, seeds):
     assert set(by_claim["C4"] + by_claim["C5"]) == {"not run"}
 
 
+def test_publishing_copies_the_finished_runs_and_their_spec_but_no_checkpoint(tmp_path, capsys):
+    from conftest import experiment_script
+
+    _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", fig4)
+    sweep, into = tmp_path / "fig4-random-advisors", tmp_path / "published"
+    spec = load_spec(EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml")
+    runs = list(spec.runs(sweep))
+    (runs[0].folder / "done.json").unlink()  # one run in flight, with a checkpoint
+    (runs[0].folder / "checkpoint.pt").write_bytes(b"")
+    (runs[1].folder / "checkpoint.pt").write_bytes(b"")
+    experiment_script("publish").main([str(sweep), str(into)])
+    assert capsys.readouterr().out.startswith(f"{len(runs) - 1} finished runs of {sweep}")
+    assert (into / "spec.json").read_text() == (sweep / "spec.json").read_text()
+    copied = {p.parent for p in into.glob("*/*/*/seed*/metrics.csv")}
+    assert copied == {into / r.folder.relative_to(sweep) for r in runs[1:]}
+    assert not list(into.rglob("checkpoint.pt")) and (into / "report.md").is_file()
+
+
+@pytest.mark.parametrize("script", ["publish", "claims"])
+def test_the_results_scripts_end_on_a_folder_that_is_no_sweep_with_one_line(
+    tmp_path, capsys, script
+):
+    from conftest import experiment_script
+
+    missing, into = tmp_path / "missing", tmp_path / "published"
+    argv = [str(missing), str(into)] if script == "publish" else [str(missing)]
+    with pytest.raises(SystemExit) as exit:
+        experiment_script(script).main(argv)
+    assert exit.value.code == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    problem = {"publish": "not a sweep's folder (it has no spec.json)", "claims": "no such folder"}
+    assert line == f"{script}.py: error: {missing}: {problem[script]}"
+    assert not into.exists()  # nothing written
+
+
 def test_the_critic_table_sets_each_critic_beside_what_it_estimates(tmp_path):
     claims = _claims_module()
     _fake_sweep(tmp_path, EXPERIMENTS / "cpu" / "fig4-random-advisors.yaml", lambda run: 100.0)

@@ -237,3 +237,19 @@ def test_the_gate_check_script_reads_a_trained_runs_decision_and_leaves_its_fold
         if row[7] in ("open", "closed"):  # enough segments: the margin's sign is the state
             assert (float(row[6]) > 0) == (row[7] == "closed")
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
+
+
+def test_the_gate_check_script_ends_on_a_run_without_a_gate_with_one_line(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    out = tmp_path / "lea-v" / "seed0"
+    trained_hopper_run(out, steps=200)
+    script = experiment_script("gate_check")
+    for folder, problem in [
+        (out, "the run has no gate (advice.gate is not set)"),
+        (tmp_path / "missing", "No such file or directory"),
+    ]:
+        with pytest.raises(SystemExit) as exit:
+            script.main([str(folder)])
+        assert exit.value.code == 2
+        (line,) = capsys.readouterr().err.strip().splitlines()
+        assert line.startswith("gate_check.py: error: ") and problem in line

@@ -112,3 +112,14 @@ def test_the_script_checks_a_trained_run_from_its_folder_and_leaves_the_folder_a
     cells = [c.strip() for c in row.split("|")[1:-1]]
     assert cells[0] == str(out) and int(cells[1]) >= 1 and 0.0 <= float(cells[2]) <= 1.0
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
+
+
+def test_the_script_ends_on_a_run_that_chooses_no_advice_with_one_line(tmp_path, capsys):
+    out = tmp_path / "td3" / "seed0"
+    trained_hopper_run(out, steps=200, **{"advice.method": "none", "advice.advisors": []})
+    script = experiment_script("selection_check")
+    with pytest.raises(SystemExit) as exit:
+        script.main([str(out)])
+    assert exit.value.code == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line == f"selection_check.py: error: {out}: its method (none) chooses no advice"

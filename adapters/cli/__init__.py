@@ -9,12 +9,13 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 from adapters.cli import report, sweep, tasks, train, zoo
 from advice_gym.errors import one_line
 
-__all__ = ["build_parser", "main", "user_errors"]
+__all__ = ["build_parser", "main", "one_line_errors", "user_errors"]
 
 COMMANDS = (tasks, train, zoo, sweep, report)
 """The command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``."""
@@ -37,6 +38,33 @@ def user_errors() -> tuple[type[BaseException], ...]:
         ValueError,
     ]
     return tuple(errors)
+
+
+@contextmanager
+def one_line_errors(prog: str) -> Iterator[None]:
+    """End a script on a user error as the command line does: one line, exit status 2.
+
+    For the scripts beside the command line (``experiments/*.py``): inside the block, an
+    exception of `user_errors` prints ``<prog>: error: <message>`` on stderr and exits with 2.
+
+    Examples:
+        >>> import contextlib, io
+        >>> stderr = io.StringIO()
+        >>> with contextlib.redirect_stderr(stderr):
+        ...     try:
+        ...         with one_line_errors("check"):
+        ...             raise ValueError("runs/x: the run has no gate")
+        ...     except SystemExit as exit:
+        ...         print(exit.code)
+        2
+        >>> stderr.getvalue()
+        'check: error: runs/x: the run has no gate\\n'
+    """
+    try:
+        yield
+    except user_errors() as exc:
+        print(f"{prog}: error: {one_line(exc)}", file=sys.stderr)
+        raise SystemExit(2) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
