@@ -10,8 +10,12 @@ worths of its last ``window`` segments, their mean, standard deviation and inter
 ``z`` standard errors). An advisor is closed when both it and the student have
 ``min_segments`` segments and its upper end lies below the student's lower end; the table
 gives that margin (the student's lower end less the advisor's upper end: positive means
-closed). Runs trained since the gate logged its inputs carry the same numbers at every
-evaluation in ``metrics.csv`` (``gate_upper_*``, ``gate_lower_student``,
+closed). "gap / se" is the student's mean less the advisor's, in standard errors of that
+difference (``sqrt(se_advisor**2 + se_student**2)``): what a test on the difference of the
+means would weigh. The gate's rule, that the two intervals not overlap, asks for a gap of ``z
+* (se_advisor + se_student)``: up to 1.41x the ``z`` standard errors of the difference that
+such a test would ask for. Runs trained since the gate logged its inputs carry the same
+numbers at every evaluation in ``metrics.csv`` (``gate_upper_*``, ``gate_lower_student``,
 ``gate_segments_*``). Prints one row per actor, as markdown.
 """
 
@@ -20,18 +24,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from adapters.cli import one_line_errors
 from adapters.runs import library_for_config
-from advice_gym.algorithms.gate import AdvisorGate
+from advice_gym.algorithms.gate import AdvisorGate, Worth
 from advice_gym.algorithms.methods import read_config
 from advice_gym.algorithms.trainer import Trainer
 from advice_gym.guided_env import AGENT
 
 HEADER = (
-    "| run | step | actor | segments | mean | sd | interval | student's lower - upper | state |\n"
-    "|---|---|---|---|---|---|---|---|---|"
+    "| run | step | actor | segments | mean | sd | interval | student's lower - upper | gap / se "
+    "| state |\n"
+    "|---|---|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -46,28 +52,38 @@ def restored_gate(folder: Path) -> tuple[AdvisorGate, int]:
     return trainer.gate, trainer.step
 
 
+def gap_in_stderrs(student: Worth, advisor: Worth) -> float:
+    """The student's mean worth less the advisor's, in standard errors of that difference.
+
+    Examples:
+        >>> round(gap_in_stderrs(Worth(2.0, 3.0, 50), Worth(-2.0, 4.0, 50)), 2)  # 4 / 5
+        0.8
+    """
+    return (student.mean - advisor.mean) / float(np.hypot(student.stderr, advisor.stderr))
+
+
 def rows(folder: Path, step: int, gate: AdvisorGate) -> list[str]:
     """The table's rows of one run: the advisors in the library's order, then the student."""
     z, enough = gate.config.z, gate.config.min_segments
     student = gate.worth(AGENT)
-    student_low = None if student is None else student.interval(z)[0]
     is_open = gate.open_mask()
     lines = []
     for k, name in [*enumerate(gate.names), (AGENT, "student")]:
         values, worth = gate.recent(k), gate.worth(k)
         if worth is None:
-            lines.append(f"| {folder} | {step} | {name} | {len(values)} | - | - | - | - | - |")
+            lines.append(f"| {folder} | {step} | {name} | {len(values)} | - | - | - | - | - | - |")
             continue
         low, high = worth.interval(z)
         if k == AGENT:
-            margin, state = "-", "-"
+            margin, gap, state = "-", "-", "-"
         else:
-            margin = "-" if student_low is None else f"{student_low - high:.2f}"
+            margin = "-" if student is None else f"{student.interval(z)[0] - high:.2f}"
+            gap = "-" if student is None else f"{gap_in_stderrs(student, worth):.2f}"
             counted = worth.count >= enough and student is not None and student.count >= enough
             state = ("open" if is_open[k] else "closed") + ("" if counted else " (too few)")
         lines.append(
             f"| {folder} | {step} | {name} | {worth.count} | {worth.mean:.2f}"
-            f" | {values.std(ddof=1):.2f} | [{low:.2f}, {high:.2f}] | {margin} | {state} |"
+            f" | {values.std(ddof=1):.2f} | [{low:.2f}, {high:.2f}] | {margin} | {gap} | {state} |"
         )
     return lines
 

@@ -232,10 +232,13 @@ def test_the_gate_check_script_reads_a_trained_runs_decision_and_leaves_its_fold
     for row, w in zip(cells, worths, strict=True):
         assert float(row[3]) == pytest.approx(w.mean(), abs=0.006)
         assert float(row[4]) == pytest.approx(w.std(ddof=1), abs=0.006)
-    for row, is_open in zip(cells[:2], np.asarray(saved["open"]), strict=True):
-        assert row[7].split()[0] == ("open" if is_open else "closed")
-        if row[7] in ("open", "closed"):  # enough segments: the margin's sign is the state
-            assert (float(row[6]) > 0) == (row[7] == "closed")
+    student = worths[-1]
+    for row, w, is_open in zip(cells[:2], worths[:2], np.asarray(saved["open"]), strict=True):
+        assert row[8].split()[0] == ("open" if is_open else "closed")
+        if row[8] in ("open", "closed"):  # enough segments: the margin's sign is the state
+            assert (float(row[6]) > 0) == (row[8] == "closed")
+        se = np.hypot(w.std(ddof=1) / np.sqrt(len(w)), student.std(ddof=1) / np.sqrt(len(student)))
+        assert float(row[7]) == pytest.approx((student.mean() - w.mean()) / se, abs=0.006)
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
 
 
