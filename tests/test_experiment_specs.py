@@ -264,6 +264,7 @@ SHARED_RUNS = [  # (spec, the spec whose committed runs it copies, the variants,
     ("exploration-hopper", "advisor-quality-hopper", {"default"}, 15),
     ("critic-choice-hopper", "ablation-hopper", {"paper", "reuse-1"}, 6),
     ("reuse-hopper", "advisor-quality-hopper", {"default"}, 15),
+    ("walker2d-ibrl-critic", "walker2d-advice", {"default"}, 10),
 ]
 
 
