@@ -55,3 +55,27 @@ def test_every_python_block_of_the_page_runs(page, tmp_path, monkeypatch, regist
     for line, code in python_blocks(page):
         where = f"{page.relative_to(ROOT)}:{line}"
         exec(compile(code, where, "exec"), namespace)
+
+
+SCRIPTS = sorted(
+    path
+    for folder in ("experiments", "benchmarks", "examples")
+    for path in (ROOT / folder).glob("*.py")
+    if ">>>" in path.read_text()
+)
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_the_doctests_of_the_scripts_beside_the_package_pass(script, monkeypatch):
+    """pytest's ``--doctest-modules`` collects the packages; these scripts are loaded here."""
+    import doctest
+    import importlib.util
+    import sys
+
+    name = f"script_{script.parent.name}_{script.stem}"
+    module_spec = importlib.util.spec_from_file_location(name, script)
+    module = importlib.util.module_from_spec(module_spec)
+    monkeypatch.setitem(sys.modules, name, module)  # dataclasses look their module up there
+    module_spec.loader.exec_module(module)
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0, result
