@@ -1,4 +1,5 @@
-"""The results page quotes its reports: no number in its prose drifts from the data it cites."""
+"""The results page and the README quote their reports: no interval in their prose drifts from
+the data it cites."""
 
 from __future__ import annotations
 
@@ -55,8 +56,9 @@ def quoted_in(triple: tuple[str, str, str], sources: list[str]) -> bool:
 
 
 CHECKED = [
-    (heading, body)
-    for heading, body in sections(PAGE.read_text())
+    (f"{page.name}: {heading}", body)
+    for page in (PAGE, ROOT / "README.md")  # the README opens with the same answer
+    for heading, body in sections(page.read_text())
     if CITED.search(body) and INTERVAL.search(prose(body))
 ]
 
@@ -64,6 +66,7 @@ CHECKED = [
 def test_the_page_has_sections_that_quote_their_reports():
     headings = [heading for heading, _ in CHECKED]
     assert any("Fig. 5" in h for h in headings) and any("Fig. 6" in h for h in headings)
+    assert any(h.startswith("README.md: ## Does advice pay?") for h in headings)
 
 
 @pytest.mark.parametrize(("heading", "body"), CHECKED, ids=[h for h, _ in CHECKED])
