@@ -85,6 +85,9 @@ def test_sooner_is_strict_and_a_threshold_neither_reaches_is_not_reached():
     never = {ADVISED: _flat(10, 5), NONE: _flat(20, 5)}
     assert _verdict(claim, 5, never) == "not reached"
     assert _verdict(claim, 3, {k: v[:3] for k, v in never.items()}) == "not reached"
+    # 2 of a 5-seed spec's seeds: the 3 to come may reach it, so no verdict yet
+    (partial,) = judge_claims((claim,), _scores(_spec(5), {k: v[:2] for k, v in never.items()}))
+    assert partial.verdict == "too few seeds" and partial.seeds == "2 and 2"
     early = [[0.0] + [1000.0] * 9 for _ in range(5)]  # crosses 100 at the second evaluation
     late = [[0.0] * 7 + [1000.0] * 3 for _ in range(5)]  # at the eighth
     assert _verdict(claim, 5, {ADVISED: early, NONE: late}) == "held"

@@ -11,7 +11,9 @@ runs that reached their last step. A verdict is one of:
 * **not testable at this scale**: a claim against a fixed level (``above``, ``below``) when no
   run of the sweep comes within `TESTABLE_FRACTION` of the level, so the claim could not fail
   (``below``) or could not hold (``above``);
-* **not reached**: a time-to-threshold claim whose threshold neither median reaches;
+* **not reached**: a time-to-threshold claim whose threshold neither median reaches (with
+  fewer seeds than ``min_seeds``, only once every seed the spec states has finished: before
+  that the seeds to come may move a median, and the verdict is "too few seeds");
 * **not run yet**: a side has no finished run.
 
 A time gap is strict: "sooner" needs the whole interval of the gap above 0.
@@ -219,7 +221,9 @@ def judge_claims(claims: Sequence[Claim], scores: Scores, reps: int = 2000) -> l
             out.append(Verdict(claim, text, "-", "not run yet", seeds))
             continue
         comparison, estimate, verdict = JUDGES[claim.kind](claim, scores, reps)
-        settled = ("not testable at this scale", "not reached")  # facts whatever the seeds
+        settled = {"not testable at this scale"}  # a fact whatever the seeds
+        if min(counts) >= len(scores.spec.seeds):  # every seed the spec states has finished:
+            settled.add("not reached")  # no seed still to come can move a median
         if min(counts) < scores.spec.min_seeds and verdict not in settled:
             verdict = "too few seeds"
             estimate += " (not a 95% CI: too few seeds)"
