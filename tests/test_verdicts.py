@@ -76,6 +76,10 @@ def test_a_level_no_run_approaches_is_not_testable():
     near = {ADVISED: _flat(700, 5), NONE: _flat(850, 5)}  # a run at 85% of the level
     assert _verdict(above, 5, near) == "did not hold"
     assert _verdict(below, 5, near) == "held"
+    # 3 seeds of a 3-seed spec: a fact; 2 of a 5-seed spec's: the seeds to come may get near
+    assert _verdict(above, 3, {k: v[:3] for k, v in low.items()}) == "not testable at this scale"
+    (partial,) = judge_claims((above,), _scores(_spec(5), {k: v[:2] for k, v in low.items()}))
+    assert partial.verdict == "too few seeds"
 
 
 def test_sooner_is_strict_and_a_threshold_neither_reaches_is_not_reached():

@@ -11,12 +11,12 @@ runs that reached their last step. A verdict is one of:
 * **not testable at this scale**: a claim against a fixed level (``above``, ``below``) when no
   run of the sweep comes within `TESTABLE_FRACTION` of the level, so the claim could not fail
   (``below``) or could not hold (``above``);
-* **not reached**: a time-to-threshold claim whose threshold neither median reaches (with
-  fewer seeds than ``min_seeds``, only once every seed the spec states has finished: before
-  that the seeds to come may move a median, and the verdict is "too few seeds");
+* **not reached**: a time-to-threshold claim whose threshold neither median reaches;
 * **not run yet**: a side has no finished run.
 
-A time gap is strict: "sooner" needs the whole interval of the gap above 0.
+With fewer seeds than ``min_seeds``, "not testable at this scale" and "not reached" stand only
+once every seed the spec states has finished; before that a seed to come may reach the level
+or move a median, and the verdict is "too few seeds". A time gap is strict: "sooner" needs the whole interval of the gap above 0.
 """
 
 from __future__ import annotations
@@ -221,9 +221,10 @@ def judge_claims(claims: Sequence[Claim], scores: Scores, reps: int = 2000) -> l
             out.append(Verdict(claim, text, "-", "not run yet", seeds))
             continue
         comparison, estimate, verdict = JUDGES[claim.kind](claim, scores, reps)
-        settled = {"not testable at this scale"}  # a fact whatever the seeds
-        if min(counts) >= len(scores.spec.seeds):  # every seed the spec states has finished:
-            settled.add("not reached")  # no seed still to come can move a median
+        # Once every seed the spec states has finished, these are facts of the sweep whatever
+        # its seeds; before, a seed still to come may reach the level or move a median.
+        complete = min(counts) >= len(scores.spec.seeds)
+        settled = ("not testable at this scale", "not reached") if complete else ()
         if min(counts) < scores.spec.min_seeds and verdict not in settled:
             verdict = "too few seeds"
             estimate += " (not a 95% CI: too few seeds)"
