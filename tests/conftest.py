@@ -132,13 +132,22 @@ def trained_hopper_run(out_dir, steps: int = 400, **overrides):
     return trainer
 
 
-def experiment_script(name: str):
-    """The module of ``experiments/<name>.py``, loaded from its file."""
+def script_module(path):
+    """The module of a script beside the packages (``experiments/``, ``benchmarks/``), loaded
+    from its file and registered in ``sys.modules`` (dataclasses look their module up there)."""
     import importlib.util
-    from pathlib import Path
+    import sys
 
-    path = Path(__file__).resolve().parent.parent / "experiments" / f"{name}.py"
+    name = f"script_{path.parent.name}_{path.stem}"
     module_spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(module_spec)
+    sys.modules[name] = module
     module_spec.loader.exec_module(module)
     return module
+
+
+def experiment_script(name: str):
+    """The module of ``experiments/<name>.py``, loaded from its file."""
+    from pathlib import Path
+
+    return script_module(Path(__file__).resolve().parent.parent / "experiments" / f"{name}.py")

@@ -66,16 +66,11 @@ SCRIPTS = sorted(
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: f"{p.parent.name}/{p.name}")
-def test_the_doctests_of_the_scripts_beside_the_package_pass(script, monkeypatch):
+def test_the_doctests_of_the_scripts_beside_the_package_pass(script):
     """pytest's ``--doctest-modules`` collects the packages; these scripts are loaded here."""
     import doctest
-    import importlib.util
-    import sys
 
-    name = f"script_{script.parent.name}_{script.stem}"
-    module_spec = importlib.util.spec_from_file_location(name, script)
-    module = importlib.util.module_from_spec(module_spec)
-    monkeypatch.setitem(sys.modules, name, module)  # dataclasses look their module up there
-    module_spec.loader.exec_module(module)
-    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    from conftest import script_module
+
+    result = doctest.testmod(script_module(script), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0, result

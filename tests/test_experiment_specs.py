@@ -100,11 +100,9 @@ def _fake_sweep(root: Path, spec_path: Path, final_return, seeds=None) -> None:
 
 
 def _claims_module():
-    import importlib.util
+    from conftest import experiment_script
 
-    module_spec = importlib.util.spec_from_file_location("claims", EXPERIMENTS / "claims.py")
-    claims = importlib.util.module_from_spec(module_spec)
-    module_spec.loader.exec_module(claims)
+    claims = experiment_script("claims")
     claims.REPS = 200
     return claims
 
