@@ -16,7 +16,8 @@ runs that reached their last step. A verdict is one of:
 
 With fewer seeds than ``min_seeds``, "not testable at this scale" and "not reached" stand only
 once every seed the spec states has finished; before that a seed to come may reach the level
-or move a median, and the verdict is "too few seeds". A time gap is strict: "sooner" needs the whole interval of the gap above 0.
+or move a median, and the verdict is "too few seeds". A time gap is strict: "sooner" needs the
+whole interval of the gap above 0.
 """
 
 from __future__ import annotations
