@@ -9,7 +9,8 @@ pytest.importorskip("rliable")
 
 from adapters.sweeps.record import SweepFolderError, check_folder, record_spec
 from adapters.sweeps.spec import Claim, SweepSpec
-from adapters.sweeps.verdicts import Scores, judge, judge_claims
+from adapters.sweeps.statistics import BOOTSTRAP_SEED, bootstrap, iqm
+from adapters.sweeps.verdicts import STREAMS, Scores, judge, judge_claims
 
 NONE = "none/no-advice/default"
 ADVISED = "lea-v/strong/default"
@@ -57,6 +58,29 @@ def test_a_clear_ratio_holds_with_five_seeds_and_is_too_few_with_three():
     assert _verdict(claim, 5, curves) == "did not hold"
     wide = {ADVISED: [[50.0] * 10, [400.0] * 10] * 2 + [[200.0] * 10], NONE: _flat(100, 5)}
     assert _verdict(claim, 5, wide) == "inconclusive"
+
+
+def test_a_bound_inside_the_resampling_error_is_inconclusive():
+    spread = {ADVISED: [[v] * 10 for v in (150.0, 230.0, 260.0, 300.0, 420.0)], NONE: _flat(100, 5)}
+    a, b = np.array([150.0, 230.0, 260.0, 300.0, 420.0]), np.full(5, 100.0) + np.arange(5)
+    lows = [
+        bootstrap(lambda x, y: iqm(x) / iqm(y), [a, b], 300, BOOTSTRAP_SEED + k)[1]
+        for k in range(STREAMS)
+    ]
+    assert len(set(lows)) > 1  # the streams' lower ends differ: the bound can sit between them
+    bound = lows[0] - 1e-9  # the report's stream alone says "held"
+    (verdict,) = judge_claims(
+        (Claim(id="G1", kind="ratio", a=ADVISED, b=NONE, bound=bound),),
+        _scores(_spec(5), spread),
+        reps=300,
+    )
+    agree = sum(low > bound for low in lows)
+    assert 1 <= agree < STREAMS
+    assert verdict.verdict == "inconclusive"
+    assert verdict.estimate.endswith(f"({agree} of {STREAMS} bootstrap streams say held)")
+    clear = Claim(id="G1", kind="ratio", a=ADVISED, b=NONE, bound=min(lows) - 0.01)
+    (held,) = judge_claims((clear,), _scores(_spec(5), spread), reps=300)
+    assert held.verdict == "held" and "streams" not in held.estimate
 
 
 def test_a_score_at_a_step_reads_the_evaluations_up_to_it():

@@ -116,32 +116,38 @@ def probability_of_improvement(
     return float(estimate["pair"]), float(interval["pair"][0, 0]), float(interval["pair"][1, 0])
 
 
-def interval_estimates(scores: Any, func: Any, reps: int = 2000) -> tuple[Any, Any]:
+def interval_estimates(
+    scores: Any, func: Any, reps: int = 2000, seed: int = BOOTSTRAP_SEED
+) -> tuple[Any, Any]:
     """rliable's ``get_interval_estimates``: point estimates and stratified-bootstrap 95%
-    intervals, from a fixed resampling stream, so that a report is remade exactly.
+    intervals, from a fixed resampling stream (``seed``), so that a report is remade exactly.
 
     rliable's stratified bootstraps draw their resamples from numpy's global stream whatever
     ``random_state`` says, so that stream is seeded for the call and then put back as it was.
     """
     rly = require("rliable.library", "experiments", "Bootstrap confidence intervals")
     caller_stream = np.random.get_state()
-    np.random.seed(BOOTSTRAP_SEED)
+    np.random.seed(seed)
     try:
         with warnings.catch_warnings():
             # rliable hands its RandomState to arch, which now asks for it under another name
             warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
             return rly.get_interval_estimates(
-                scores, func, reps=reps, random_state=np.random.RandomState(BOOTSTRAP_SEED)
+                scores, func, reps=reps, random_state=np.random.RandomState(seed)
             )
     finally:
         np.random.set_state(caller_stream)
 
 
 def bootstrap(
-    stat: Callable[..., float], samples: Sequence[NDArray[np.float64]], reps: int = 2000
+    stat: Callable[..., float],
+    samples: Sequence[NDArray[np.float64]],
+    reps: int = 2000,
+    seed: int = BOOTSTRAP_SEED,
 ) -> tuple[float, float, float]:
     """``(estimate, low, high)``: a statistic of one or more conditions' per-seed scores and its
-    95% stratified-bootstrap interval (rliable: each condition's seeds resampled on their own).
+    95% stratified-bootstrap interval (rliable: each condition's seeds resampled on their own),
+    from the resampling stream ``seed``.
 
     Examples:
         >>> a, b = np.array([10.0, 11.0, 12.0, 13.0, 14.0]), np.array([5.0, 6.0, 5.5, 6.5, 6.0])
@@ -154,5 +160,5 @@ def bootstrap(
         return np.array([stat(*(m[:, 0] for m in matrices))])
 
     columns = tuple(np.asarray(s, dtype=np.float64)[:, None] for s in samples)
-    estimates, intervals = interval_estimates({"s": columns}, wrapped, reps)
+    estimates, intervals = interval_estimates({"s": columns}, wrapped, reps, seed)
     return float(estimates["s"][0]), float(intervals["s"][0, 0]), float(intervals["s"][1, 0])

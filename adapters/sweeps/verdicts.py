@@ -5,7 +5,10 @@ runs that reached their last step. A verdict is one of:
 
 * **held**: the whole 95% interval of the statistic is beyond its bound;
 * **did not hold**: the whole interval is on the other side;
-* **inconclusive**: the interval spans the bound;
+* **inconclusive**: the interval spans the bound, or an end of it sits so near the bound that
+  the bootstrap's own resampling error decides: "held" and "did not hold" stand only when every
+  one of `STREAMS` bootstrap streams (the report's and 4 more) gives them, and the estimate says
+  how many did when they do not;
 * **too few seeds**: a side has fewer seeds than the spec's ``min_seeds`` (5 by default); with 3
   seeds the IQM is the mean and an interval is about the range of the seeds;
 * **not testable at this scale**: a claim against a fixed level (``above``, ``below``) when no
@@ -31,12 +34,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from adapters.sweeps.spec import Claim, SweepSpec
-from adapters.sweeps.statistics import bootstrap, iqm, time_to_threshold
+from adapters.sweeps.statistics import BOOTSTRAP_SEED, bootstrap, iqm, time_to_threshold
 
-__all__ = ["TESTABLE_FRACTION", "VERDICT_HEADER", "Verdict", "judge", "judge_claims", "Scores"]
+__all__ = [
+    "STREAMS",
+    "TESTABLE_FRACTION",
+    "VERDICT_HEADER",
+    "Verdict",
+    "judge",
+    "judge_claims",
+    "Scores",
+]
 
 TESTABLE_FRACTION = 0.8
 """A level claim is testable when some run of the sweep scores at least this share of it."""
+STREAMS = 5
+"""A held or did-not-hold verdict is judged again on this many bootstrap streams in all."""
 
 
 @dataclass(frozen=True)
@@ -138,27 +151,27 @@ def _at(claim: Claim) -> str:
     return f" at {claim.at_step} steps" if claim.at_step is not None else ""
 
 
-def _ratio(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
+def _ratio(claim: Claim, scores: Scores, reps: int, seed: int) -> tuple[str, str, str]:
     a, b = scores.score(claim.a, claim.at_step), scores.score(str(claim.b), claim.at_step)
     text = f"IQM {claim.a} / IQM {claim.b}{_at(claim)} > {claim.bound:g}"
     if iqm(b) <= 0:
         return text, "-", "inconclusive"
-    est, low, high = bootstrap(lambda x, y: iqm(x) / iqm(y), [a, b], reps)
+    est, low, high = bootstrap(lambda x, y: iqm(x) / iqm(y), [a, b], reps, seed)
     return text, _fmt(est, low, high), _side(low, high, claim.bound)
 
 
-def _difference(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
+def _difference(claim: Claim, scores: Scores, reps: int, seed: int) -> tuple[str, str, str]:
     a, b = scores.score(claim.a, claim.at_step), scores.score(str(claim.b), claim.at_step)
     text = f"IQM {claim.a} - IQM {claim.b}{_at(claim)} > {claim.bound:g}"
-    est, low, high = bootstrap(lambda x, y: iqm(x) - iqm(y), [a, b], reps)
+    est, low, high = bootstrap(lambda x, y: iqm(x) - iqm(y), [a, b], reps, seed)
     return text, _fmt(est, low, high), _side(low, high, claim.bound)
 
 
-def _level(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
+def _level(claim: Claim, scores: Scores, reps: int, seed: int) -> tuple[str, str, str]:
     above = claim.kind == "above"
     a = scores.score(claim.a, claim.at_step)
     text = f"IQM {claim.a}{_at(claim)} {'>' if above else '<'} {claim.bound:g}"
-    est, low, high = bootstrap(iqm, [a], reps)
+    est, low, high = bootstrap(iqm, [a], reps, seed)
     best = scores.best_score(claim.at_step)
     if claim.bound > 0 and best < TESTABLE_FRACTION * claim.bound:
         note = f" (best run of the sweep {best:.0f})"
@@ -166,20 +179,20 @@ def _level(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
     return text, _fmt(est, low, high), _side(low, high, claim.bound, above)
 
 
-def _near(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
+def _near(claim: Claim, scores: Scores, reps: int, seed: int) -> tuple[str, str, str]:
     a = scores.score(claim.a, claim.at_step)
     tol = claim.tolerance
     if claim.b is None:
         text = f"abs(IQM {claim.a}{_at(claim)} / {claim.bound:g} - 1) < {tol:g}"
-        est, low, high = bootstrap(lambda x: abs(iqm(x) / claim.bound - 1), [a], reps)
+        est, low, high = bootstrap(lambda x: abs(iqm(x) / claim.bound - 1), [a], reps, seed)
     else:
         b = scores.score(claim.b, claim.at_step)
         text = f"abs(IQM {claim.a} / IQM {claim.b}{_at(claim)} - 1) < {tol:g}"
-        est, low, high = bootstrap(lambda x, y: abs(iqm(x) / iqm(y) - 1), [a, b], reps)
+        est, low, high = bootstrap(lambda x, y: abs(iqm(x) / iqm(y) - 1), [a, b], reps, seed)
     return text, _fmt(est, low, high), _side(low, high, tol, above=False)
 
 
-def _sooner(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
+def _sooner(claim: Claim, scores: Scores, reps: int, seed: int) -> tuple[str, str, str]:
     b = str(claim.b)
     threshold = scores.spec.threshold
     text = f"{claim.a} reaches {threshold:g} sooner than {b} (median steps; gap > {claim.bound:g})"
@@ -194,12 +207,12 @@ def _sooner(claim: Claim, scores: Scores, reps: int) -> tuple[str, str, str]:
     def gap(x: NDArray[np.float64], y: NDArray[np.float64]) -> float:  # never: one evaluation on
         return float(np.median(np.minimum(y, cap)) - np.median(np.minimum(x, cap)))
 
-    est, low, high = bootstrap(gap, [fast, slow], reps)
+    est, low, high = bootstrap(gap, [fast, slow], reps, seed)
     shown += f" (inf counted as {cap:.0f}); gap {est:.0f} [{low:.0f}, {high:.0f}]"
     return text, shown, _side(low, high, claim.bound)
 
 
-JUDGES: dict[str, Callable[[Claim, Scores, int], tuple[str, str, str]]] = {
+JUDGES: dict[str, Callable[[Claim, Scores, int, int], tuple[str, str, str]]] = {
     "ratio": _ratio,
     "difference": _difference,
     "above": _level,
@@ -207,7 +220,24 @@ JUDGES: dict[str, Callable[[Claim, Scores, int], tuple[str, str, str]]] = {
     "near": _near,
     "sooner": _sooner,
 }
-"""One function per kind of claim: ``(comparison, estimate [interval], verdict)``."""
+"""One function per kind of claim, given the bootstrap's resamples and stream:
+``(comparison, estimate [interval], verdict)``."""
+
+
+def _across_streams(
+    claim: Claim, scores: Scores, reps: int, estimate: str, verdict: str
+) -> tuple[str, str]:
+    """``(estimate, verdict)`` once the claim is judged on `STREAMS` bootstrap streams: the
+    verdict stands if every stream gives it, and is "inconclusive" (the estimate saying how many
+    streams gave it) if the bootstrap's resampling error moves an end of the interval across
+    the bound."""
+    others = [
+        JUDGES[claim.kind](claim, scores, reps, BOOTSTRAP_SEED + k)[2] for k in range(1, STREAMS)
+    ]
+    agree = 1 + others.count(verdict)
+    if agree == STREAMS:
+        return estimate, verdict
+    return f"{estimate} ({agree} of {STREAMS} bootstrap streams say {verdict})", "inconclusive"
 
 
 def judge_claims(claims: Sequence[Claim], scores: Scores, reps: int = 2000) -> list[Verdict]:
@@ -221,7 +251,7 @@ def judge_claims(claims: Sequence[Claim], scores: Scores, reps: int = 2000) -> l
             text = f"{claim.kind}: {', '.join(sides)}"
             out.append(Verdict(claim, text, "-", "not run yet", seeds))
             continue
-        comparison, estimate, verdict = JUDGES[claim.kind](claim, scores, reps)
+        comparison, estimate, verdict = JUDGES[claim.kind](claim, scores, reps, BOOTSTRAP_SEED)
         # Once every seed the spec states has finished, these are facts of the sweep whatever
         # its seeds; before, a seed still to come may reach the level or move a median.
         complete = min(counts) >= len(scores.spec.seeds)
@@ -229,6 +259,8 @@ def judge_claims(claims: Sequence[Claim], scores: Scores, reps: int = 2000) -> l
         if min(counts) < scores.spec.min_seeds and verdict not in settled:
             verdict = "too few seeds"
             estimate += " (not a 95% CI: too few seeds)"
+        elif verdict in ("held", "did not hold"):
+            estimate, verdict = _across_streams(claim, scores, reps, estimate, verdict)
         out.append(Verdict(claim, comparison, estimate, verdict, seeds))
     return out
 
