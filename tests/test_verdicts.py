@@ -61,8 +61,8 @@ def test_a_clear_ratio_holds_with_five_seeds_and_is_too_few_with_three():
 
 
 def test_a_bound_inside_the_resampling_error_is_inconclusive():
-    spread = {ADVISED: [[v] * 10 for v in (150.0, 230.0, 260.0, 300.0, 420.0)], NONE: _flat(100, 5)}
-    a, b = np.array([150.0, 230.0, 260.0, 300.0, 420.0]), np.full(5, 100.0) + np.arange(5)
+    a, b = np.array([150.0, 230.0, 260.0, 300.0, 420.0]), 100.0 + np.arange(5.0)
+    spread = {ADVISED: [[v] * 10 for v in a], NONE: _flat(100, 5)}
     lows = [
         bootstrap(lambda x, y: iqm(x) / iqm(y), [a, b], 300, BOOTSTRAP_SEED + k)[1]
         for k in range(STREAMS)
