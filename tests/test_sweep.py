@@ -446,3 +446,29 @@ def test_a_run_still_training_is_in_no_table_of_the_report(tmp_path):
         "Runs with no evaluation yet (4), by condition: none/no-advice/default (seeds 6-9)"
         in report.read_text()
     )
+
+
+def test_the_usage_plot_stacks_its_actors_in_the_files_order_whatever_the_hash_seed():
+    """The names of who acted are read in the order of ``metrics.csv``'s columns, so the usage
+    plot of a published folder is the same image at every publish."""
+    folder = RESULTS / "modern-walker2d-advice"
+    run = folder / "lea-v" / "three" / "default" / "seed0" / "metrics.csv"
+    header = run.read_text().splitlines()[0].split(",")
+    expected = [c[len("acted_") :] for c in header if c.startswith("acted_")]
+    assert len(expected) == 5
+    script = (
+        "import sys; from pathlib import Path; from adapters.sweeps.report import load_conditions; "
+        "_, conditions, _ = load_conditions(Path(sys.argv[1])); "
+        "print(','.join(next(c for c in conditions if c.label == 'lea-v' "
+        "and c.library == 'three').usage[0]))"
+    )
+    for hash_seed in ("0", "1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": hash_seed}
+        out = subprocess.run(
+            [sys.executable, "-c", script, str(folder)],
+            capture_output=True,
+            text=True,
+            check=True,
+            env=env,
+        )
+        assert out.stdout.strip().split(",") == expected

@@ -169,6 +169,8 @@ def test_the_report_prints_the_specs_verdicts_and_says_when_runs_are_missing(tmp
 
     def verdicts() -> dict[str, list[str]]:
         text = write_report(tmp_path, reps=300).read_text()
+        rule = "needs 5 seeds a side and the whole 95% interval beyond the bound, on each of"
+        assert f"{rule} {STREAMS} bootstrap streams" in text
         rows = text[text.index(CLAIMS_START) : text.index(CLAIMS_END)].splitlines()[3:]
         cells = [[c.strip() for c in row.split("|")[1:-1]] for row in rows]
         return {claim: rest for claim, *rest in cells}

@@ -80,7 +80,7 @@ class Condition:
 def _read_metrics(path: Path) -> dict[str, NDArray[np.float64]]:
     with path.open() as handle:
         rows = list(csv.DictReader(handle))
-    columns = {key for row in rows for key in row}
+    columns = dict.fromkeys(key for row in rows for key in row)  # the file's order, always
     return {
         key: np.array([float(row.get(key) or "nan") for row in rows], dtype=np.float64)
         for key in columns
@@ -254,13 +254,13 @@ def _claims_table(spec: SweepSpec, root: Path, reps: int) -> list[str]:
     states none)."""
     if not spec.claims:
         return []
-    from adapters.sweeps.verdicts import VERDICT_HEADER, judge
+    from adapters.sweeps.verdicts import STREAMS, VERDICT_HEADER, judge
 
     lines = [
         "",
         f"The spec's claims, stated before its runs, judged on the finished runs "
         f"(adapters.sweeps.verdicts: a verdict needs {spec.min_seeds} seeds a side and the "
-        "whole 95% interval beyond the bound):",
+        f"whole 95% interval beyond the bound, on each of {STREAMS} bootstrap streams):",
         "",
         CLAIMS_START,
         "| " + " | ".join(VERDICT_HEADER) + " |",

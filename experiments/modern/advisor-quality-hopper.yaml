@@ -10,9 +10,11 @@
 # alone each), at the end or at the step a claim names. Claims are pre-registered below; the
 # claims tool reads them from the sweep folder's recorded spec. A claim needs 5 seeds a side.
 #
-# Budget: 17 conditions x 5 seeds = 85 runs of 100,000 steps; at about 10 CPU-minutes a run
-# (TD3 on 2 cores of an AMD EPYC), about 14 CPU-hours, finished across several sittings
-# (advice-gym sweep resumes).
+# Budget: 14 conditions (TD3 once; each other method on each library, but RPL and JSRL not on
+# random-only) x 5 seeds = 70 runs of 100,000 steps; at about 10 CPU-minutes a run (TD3 on 2
+# cores of an AMD EPYC), about 12 CPU-hours, finished across several sittings (advice-gym
+# sweep resumes). (This count was first written as 17 conditions and 85 runs; the grid above
+# was always these 70.)
 name: modern-advisor-quality-hopper
 base:
   env_id: Hopper-v5
