@@ -3,6 +3,7 @@ and every paper spec expands and starts."""
 
 from __future__ import annotations
 
+import fnmatch
 import json
 from pathlib import Path
 
@@ -258,17 +259,18 @@ def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path,
             assert side in conditions, side  # a claim names a condition its spec runs
 
 
-SHARED_RUNS = [  # (spec, the spec whose committed runs it copies, the variants, how many runs)
-    ("exploration-hopper", "advisor-quality-hopper", {"default"}, 15),
-    ("critic-choice-hopper", "ablation-hopper", {"paper", "reuse-1"}, 6),
-    ("reuse-hopper", "advisor-quality-hopper", {"default"}, 15),
-    ("walker2d-ibrl-critic", "walker2d-advice", {"default"}, 10),
+SHARED_RUNS = [  # (spec, the spec whose runs it copies, the conditions copied, how many runs)
+    ("exploration-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
+    ("critic-choice-hopper", "ablation-hopper", {"*/*/paper", "*/*/reuse-1"}, 6),
+    ("reuse-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
+    ("walker2d-ibrl-critic", "walker2d-advice", {"*/*/default"}, 10),
+    ("walker2d-adversary-lea-p", "walker2d-advice", {"none/*/default"}, 5),
 ]
 
 
-@pytest.mark.parametrize("name, source, variants, count", SHARED_RUNS, ids=lambda v: str(v))
+@pytest.mark.parametrize("name, source, patterns, count", SHARED_RUNS, ids=lambda v: str(v))
 def test_a_spec_that_copies_another_specs_runs_has_their_configuration(
-    tmp_path, name, source, variants, count
+    tmp_path, name, source, patterns, count
 ):
     """Copied runs are valid only while each has the configuration this spec would train."""
     from advice_gym.algorithms import load_config
@@ -277,7 +279,11 @@ def test_a_spec_that_copies_another_specs_runs_has_their_configuration(
     spec = load_spec(EXPERIMENTS / "modern" / f"{name}.yaml")
     other = load_spec(EXPERIMENTS / "modern" / f"{source}.yaml")
     theirs = {r.id: r for r in other.runs(tmp_path)}
-    shared = [r for r in spec.runs(tmp_path) if r.variant in variants]
+    shared = [
+        r
+        for r in spec.runs(tmp_path)
+        if any(fnmatch.fnmatchcase("/".join(r.condition), p) for p in patterns)
+    ]
     assert len(shared) == count and all(r.id in theirs for r in shared)
     for run in shared:
         ours = load_config(overrides=run.config_overrides(spec.base))
