@@ -6,8 +6,9 @@ For each run folder (its ``config.yaml`` and final ``checkpoint.pt``; published 
 no checkpoints, so this reads the sweep's own folder), the student's deterministic episodes
 give the states; at every ``--every``-th one each candidate (each advisor's advice, the
 student's action) is replayed from the simulator state: the advisor for the run's
-commitment, then the student, for the critic check's horizon (the discount weighs the rest
-below 1%). See `advice_gym.algorithms.selection_check`. Prints one row per run, as markdown.
+commitment (IBRL's: one step), then the student, for the critic check's horizon (the
+discount weighs the rest below 1%). See `advice_gym.algorithms.selection_check`. Prints one
+row per run, as markdown.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import yaml
 from adapters.cli import one_line_errors
 from adapters.runs import library_for_config
 from advice_gym.algorithms.critic_check import CriticCheck
+from advice_gym.algorithms.ibrl import IBRL
 from advice_gym.algorithms.lea import LEAOptions
 from advice_gym.algorithms.methods import read_config
 from advice_gym.algorithms.selection_check import SelectionCheck, check_selection
@@ -47,7 +49,9 @@ def check_run(folder: Path, *, episodes: int, every: int, seed: int) -> Selectio
         episodes=episodes,
         seed=seed,
         every=every,
-        commitment=config.advice.commitment,
+        commitment=trainer.agent.commitment
+        if isinstance(trainer.agent, IBRL)
+        else config.advice.commitment,
         horizon=CriticCheck(config.agent.gamma).horizon,
         which=which,
     )

@@ -98,6 +98,42 @@ def test_an_oracle_critic_always_hits_and_its_opposite_never(sign, hit_rate):
         assert sign * check.critic[name] == pytest.approx(check.measured[name], rel=1e-5)
 
 
+def test_an_ibrl_learner_is_checked_by_its_own_rule():
+    """IBRL chooses with the minimum of its target critic's drawn members and offers its
+    online actor's action: the check's critic values are those, computed here member by
+    member, and they rank the candidates as IBRL's own choice does."""
+    import torch
+
+    from advice_gym.algorithms.ibrl import IBRL, IBRLOptions
+    from advice_gym.algorithms.selection_check import _score_state
+
+    _, guided = _agent_and_env()
+    config = AgentConfig(algorithm="td3", hidden_sizes=(16,))
+    agent = IBRL(11, guided.action_space, config, options=IBRLOptions(ensemble=3))
+    torch.manual_seed(0)
+    for net in (agent.actor, agent.critic_target):  # apart from each other and from online
+        for parameter in net.parameters():
+            parameter.data.normal_(0.0, 0.5)
+    agent._members = [0, 2]
+    obs, info = guided.reset(seed=1)
+    sim = gym.make("Hopper-v5").unwrapped
+    sim.reset(seed=0)
+    critic, measured = _score_state(
+        agent, guided, sim, obs, info, commitment=1, horizon=5, which="target"
+    )
+    student = agent.policy_mean(obs, "online")
+    assert not np.allclose(student, agent.policy_mean(obs, "target"))
+    expected = []
+    for action in (np.full(3, 0.8), np.full(3, -0.8), student):
+        row = torch.as_tensor(np.concatenate([obs, action]), dtype=torch.float32)[None]
+        with torch.no_grad():
+            expected.append(min(float(agent.critic_target.q[m](row)[0, 0]) for m in (0, 2)))
+    np.testing.assert_allclose(critic, expected, rtol=1e-5)
+    advice = np.asarray(info["advice"])
+    choice = agent.choose(obs, advice, np.ones(2, bool), student, None)
+    assert choice == int(np.argmax(critic)) and np.isfinite(measured).all()
+
+
 def test_the_script_checks_a_trained_run_from_its_folder_and_leaves_the_folder_as_it_was(
     tmp_path, capsys
 ):

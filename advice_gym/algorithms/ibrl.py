@@ -87,6 +87,9 @@ class IBRL(LEAV):
         super().__init__(obs_size, action_space, config.model_copy(update=ensemble), device)
         self.options: IBRLOptions = options  # type: ignore[assignment]
 
+    commitment = 1
+    """The steps an advisor acts once chosen: one, whatever ``advice.commitment`` says."""
+
     def choice_beta(self) -> float | None:
         """IBRL's ``beta``: ``None`` for the best candidate."""
         return self.options.beta
@@ -106,14 +109,20 @@ class IBRL(LEAV):
         candidates = np.concatenate(
             [np.reshape(advice, (k, -1)), np.reshape(student_action, (1, -1))]
         )
-        states = np.repeat(np.reshape(obs, (1, -1)), k + 1, axis=0)
-        critic = cast(Critic, self.critic_target)
-        scored = critic.values(self.tensor(states), self.tensor(candidates), self._members)
-        values = scored.min(dim=0).values.cpu().numpy()
+        values = self.choice_values(obs, candidates)
         values[:k][~np.asarray(valid, dtype=bool)] = -np.inf
         if self.options.beta is None or rng is None:
             return int(np.argmax(values))
         return soft_index(values, self.options.beta, rng)
+
+    @torch.no_grad()
+    def choice_values(self, obs: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+        """What the choice ranks: for each row of ``candidates`` ``(M, A)`` at the one state
+        ``obs``, the minimum over the drawn members of the target critic -> ``(M,)``."""
+        states = np.repeat(np.reshape(obs, (1, -1)), len(candidates), axis=0)
+        critic = cast(Critic, self.critic_target)
+        scored = critic.values(self.tensor(states), self.tensor(candidates), self._members)
+        return cast(np.ndarray, scored.min(dim=0).values.cpu().numpy())
 
 
 def ibrl_act(
@@ -131,6 +140,6 @@ def ibrl_act(
         return student
     best = agent.choose(obs, info["advice"], info["advice_valid"], student, rng)
     if best < guided.num_advisors:
-        guided.commit(best, steps=1)
+        guided.commit(best, steps=agent.commitment)
         return np.zeros_like(student)  # the wrapper executes the advisor's action
     return student

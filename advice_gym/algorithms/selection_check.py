@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from advice_gym.algorithms.ibrl import IBRL
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import GuidedEnv
 
@@ -124,7 +125,8 @@ def check_selection(
         commitment: the steps an advisor acts once chosen (the run's ``advice.commitment``).
         horizon: the steps of each replay.
         which: the critic (and actor, for the student's candidate) that scores the candidates,
-            as in `advice_gym.algorithms.lea.select_advice`.
+            as in `advice_gym.algorithms.lea.select_advice`. An `IBRL` learner scores them
+            with its own rule (`IBRL.choice_values`, the online actor's candidate) instead.
     """
     names = (*env.advisor_names, "student")
     critic_rows: list[np.ndarray] = []
@@ -207,10 +209,15 @@ def _score_state(
     state = (data.qpos.copy(), data.qvel.copy())
     advice = np.asarray(info["advice"], dtype=np.float32)
     valid = np.asarray(info["advice_valid"], dtype=bool)
-    student = agent.policy_mean(obs, which)
-    candidates = np.concatenate([advice.reshape(len(advice), -1), student.reshape(1, -1)])
-    states = np.repeat(np.reshape(obs, (1, -1)).astype(np.float32), len(candidates), axis=0)
-    critic = agent.first_critic_values(states, candidates, which).astype(np.float64)
+    if isinstance(agent, IBRL):  # its own rule: the online actor, its pessimistic target
+        student = agent.policy_mean(obs, "online")
+        candidates = np.concatenate([advice.reshape(len(advice), -1), student.reshape(1, -1)])
+        critic = agent.choice_values(obs, candidates).astype(np.float64)
+    else:
+        student = agent.policy_mean(obs, which)
+        candidates = np.concatenate([advice.reshape(len(advice), -1), student.reshape(1, -1)])
+        states = np.repeat(np.reshape(obs, (1, -1)).astype(np.float32), len(candidates), axis=0)
+        critic = agent.first_critic_values(states, candidates, which).astype(np.float64)
     measured = np.empty(len(candidates))
 
     def student_policy(o: np.ndarray) -> np.ndarray:
