@@ -16,14 +16,16 @@ $(VENV)/.installed: pyproject.toml Makefile
 	$(PIP) install --quiet -e ".[all]"
 	touch $@
 
-MAIN_SPEC ?= experiments/main.yaml
-## main: the main job (see README): TD3 against LEA-V with a strong and with a random advisor
+MAIN_SPEC ?= experiments/main-lea-p.yaml
+MAIN_OUT ?= runs/$(basename $(notdir $(MAIN_SPEC)))
+## main: the main job (see README): TD3 against LEA-P with a strong and with a random advisor
 ## on Hopper-v5, 5 seeds each, two runs at a time; then the report with the verdicts of its
-## pre-registered claims (resumable: run it again to go on)
+## pre-registered claims (resumable: run it again to go on). Its folder is named after its
+## spec (runs/main-lea-p), so a folder of another main job is never mixed into it
 main: $(VENV)/.installed
-	$(VENV)/bin/advice-gym sweep $(MAIN_SPEC) --out runs/main --jobs 2
-	$(VENV)/bin/advice-gym report runs/main
-	@cat runs/main/report.md
+	$(VENV)/bin/advice-gym sweep $(MAIN_SPEC) --out $(MAIN_OUT) --jobs 2
+	$(VENV)/bin/advice-gym report $(MAIN_OUT)
+	@cat $(MAIN_OUT)/report.md
 
 ## test: lint, the test suite with doctests, and the documentation site
 test: $(VENV)/.installed

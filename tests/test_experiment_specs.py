@@ -202,25 +202,35 @@ def test_the_authors_regime_main_job_is_a_part_of_fig5_at_cpu_scale(tmp_path):
     assert runs <= {r.id for r in fig5.runs(tmp_path)} and len(runs) == 9
 
 
-def test_the_main_job_trains_as_reuse_hoppers_runs_on_seeds_no_committed_sweep_ran(tmp_path):
-    """The README's main job: every configuration is ``modern/reuse-hopper.yaml``'s but for its
-    length and seed, its 5 seeds are new, and each claim compares two of its conditions."""
+MAIN_JOBS = [  # (a main job's spec, the spec whose runs it repeats on new seeds)
+    ("main-lea-p", "advisor-quality-hopper"),  # the README's (the Makefile's MAIN_SPEC)
+    ("main", "reuse-hopper"),  # the one before it
+]
+
+
+@pytest.mark.parametrize("name, source", MAIN_JOBS)
+def test_a_main_job_trains_as_its_source_specs_runs_on_seeds_no_other_sweep_ran(
+    tmp_path, name, source
+):
+    """A main job: every configuration is its source spec's but for its length and seed, its
+    5 seeds are ones no other committed sweep on Hopper-v5 ran, and each claim compares two of
+    its conditions."""
     from adapters.sweeps.checks import check_runs
     from adapters.sweeps.record import recorded_spec
 
-    main_job = load_spec(EXPERIMENTS / "main.yaml")
-    reuse = load_spec(EXPERIMENTS / "modern" / "reuse-hopper.yaml")
+    main_job = load_spec(EXPERIMENTS / f"{name}.yaml")
+    source_spec = load_spec(EXPERIMENTS / "modern" / f"{source}.yaml")
     runs = main_job.runs(tmp_path / "main")
     check_runs(main_job, runs)
     assert len(main_job.seeds) == main_job.min_seeds == 5 and len(runs) == 15
-    reference = {(r.condition, r.seed): r for r in reuse.runs(tmp_path / "reuse")}
+    reference = {(r.condition, r.seed): r for r in source_spec.runs(tmp_path / "source")}
     for run in runs:
         mine = run.config_overrides(main_job.base)
-        theirs = reference[(run.condition, 0)].config_overrides(reuse.base)
+        theirs = reference[(run.condition, 0)].config_overrides(source_spec.base)
         for key in ("seed", "total_steps", "out_dir"):
             mine.pop(key, None), theirs.pop(key, None)
         assert mine == theirs, run.id
-    assert main_job.base["total_steps"] == 25000 < reuse.base["total_steps"]
+    assert main_job.base["total_steps"] == 25000 < source_spec.base["total_steps"]
     results = EXPERIMENTS.parent / "docs" / "results"
     hopper_seeds = (
         {  # every other committed sweep on Hopper-v5, and TD3's parity runs there
@@ -233,10 +243,15 @@ def test_the_main_job_trains_as_reuse_hoppers_runs_on_seeds_no_committed_sweep_r
         }
         | {int(p.name[4:]) for p in results.glob("learning-parity*/Hopper-v5/td3/*/seed*")}
     )
-    assert hopper_seeds == {0, 1, 2, 3, 4} and hopper_seeds.isdisjoint(main_job.seeds)
+    assert {0, 1, 2, 3, 4} <= hopper_seeds and hopper_seeds.isdisjoint(main_job.seeds)
     conditions = {"/".join(r.condition) for r in runs}
     assert {c.id for c in main_job.claims} == {"M1", "M2", "M3"}
     assert all({c.a, c.b} <= conditions for c in main_job.claims)
+
+
+def test_the_makefiles_main_job_is_the_first_main_job():
+    makefile = (EXPERIMENTS.parent / "Makefile").read_text()
+    assert f"MAIN_SPEC ?= experiments/{MAIN_JOBS[0][0]}.yaml" in makefile
 
 
 MODERN = sorted((EXPERIMENTS / "modern").glob("*.yaml"))
