@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -209,13 +209,12 @@ def _score_state(
     state = (data.qpos.copy(), data.qvel.copy())
     advice = np.asarray(info["advice"], dtype=np.float32)
     valid = np.asarray(info["advice_valid"], dtype=bool)
-    if isinstance(agent, IBRL):  # its own rule: the online actor, its pessimistic target
-        student = agent.policy_mean(obs, "online")
-        candidates = np.concatenate([advice.reshape(len(advice), -1), student.reshape(1, -1)])
-        critic = agent.choice_values(obs, candidates).astype(np.float64)
+    ibrl = isinstance(agent, IBRL)  # its own rule: the online actor, its pessimistic target
+    student = agent.policy_mean(obs, "online" if ibrl else which)
+    candidates = np.concatenate([advice.reshape(len(advice), -1), student.reshape(1, -1)])
+    if ibrl:
+        critic = cast(IBRL, agent).choice_values(obs, candidates).astype(np.float64)
     else:
-        student = agent.policy_mean(obs, which)
-        candidates = np.concatenate([advice.reshape(len(advice), -1), student.reshape(1, -1)])
         states = np.repeat(np.reshape(obs, (1, -1)).astype(np.float32), len(candidates), axis=0)
         critic = agent.first_critic_values(states, candidates, which).astype(np.float64)
     measured = np.empty(len(candidates))
