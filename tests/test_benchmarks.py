@@ -185,7 +185,9 @@ def test_the_parity_sweep_spec_trains_what_the_benchmark_trains(tmp_path):
 
 def test_the_stacked_seeds_benchmark_prints_its_table():
     script = SCRIPT.parent / "stacked_seeds.py"
-    command = [sys.executable, str(script), "--steps", "20", "--warmup", "300", "--stack", "2"]
+    # 200 timed steps: 20 updates took less than the timing noise of the random steps on a
+    # fast CPU beside other processes, and the script refuses to report such a rate
+    command = [sys.executable, str(script), "--steps", "200", "--warmup", "300", "--stack", "2"]
     done = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     rows = [line for line in done.stdout.splitlines() if line.startswith("| ")][1:]
