@@ -280,6 +280,7 @@ SHARED_RUNS = [  # (spec, the spec whose runs it copies, the conditions copied, 
     ("reuse-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
     ("walker2d-ibrl-critic", "walker2d-advice", {"*/*/default"}, 10),
     ("walker2d-adversary-lea-p", "walker2d-advice", {"none/*/default"}, 5),
+    ("lea-p-terms-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
 ]
 
 
