@@ -27,9 +27,9 @@ from advice_gym.algorithms import (  # noqa: E402
 )
 from advice_gym.algorithms.common.buffer import ReplayBuffer  # noqa: E402
 from advice_gym.algorithms.common.config import AgentConfig  # noqa: E402
+from advice_gym.algorithms.evaluation import evaluate  # noqa: E402
 from advice_gym.algorithms.lea import LEAPOptions  # noqa: E402
 from advice_gym.algorithms.methods import resolve  # noqa: E402
-from advice_gym.algorithms.trainer import evaluate  # noqa: E402
 
 RANDOM_PENDULUM = -1200.0  # a uniform random policy's return on Pendulum-v1 is about this
 

@@ -20,13 +20,14 @@ if TYPE_CHECKING:
         load_config,
     )
     from advice_gym.algorithms.critic_check import CriticCheck
+    from advice_gym.algorithms.evaluation import evaluate
     from advice_gym.algorithms.lea import LEAP, LEAV
     from advice_gym.algorithms.methods import METHODS, Method, register_method
     from advice_gym.algorithms.selection_check import SelectionCheck, check_selection
     from advice_gym.algorithms.stacked import StackedTD3
     from advice_gym.algorithms.stacked_trainer import StackedTrainer, stackable
     from advice_gym.algorithms.td3 import TD3, TrainingDivergedError
-    from advice_gym.algorithms.trainer import Trainer, TrainResult, evaluate
+    from advice_gym.algorithms.trainer import Trainer, TrainResult
     from advice_gym.envs import make_env
 
 _WHERE = {
@@ -51,7 +52,7 @@ _WHERE = {
     "TrainingDivergedError": "advice_gym.algorithms.td3",
     "Trainer": "advice_gym.algorithms.trainer",
     "TrainResult": "advice_gym.algorithms.trainer",
-    "evaluate": "advice_gym.algorithms.trainer",
+    "evaluate": "advice_gym.algorithms.evaluation",
     "make_env": "advice_gym.envs",
 }
 

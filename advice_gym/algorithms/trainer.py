@@ -13,7 +13,7 @@ and a resumed run continues exactly as an uninterrupted one.
 from __future__ import annotations
 
 import copy
-import json
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -31,12 +31,12 @@ from advice_gym.algorithms.common.buffer import ReplayBuffer
 from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
 from advice_gym.algorithms.common.config import AdviceConfig, TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
-from advice_gym.algorithms.critic_check import CriticCheck
+from advice_gym.algorithms.common.run_folder import RunFolder
+from advice_gym.algorithms.evaluation import episode_seed, evaluate_policies
 from advice_gym.algorithms.gate import AdvisorGate
 from advice_gym.algorithms.methods import canonical_dump, read_config, resolve
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.envs import make_env
-from advice_gym.files import atomic_write
 from advice_gym.guided_env import AGENT, GuidedEnv
 
 __all__ = [
@@ -46,99 +46,9 @@ __all__ = [
     "TrainResult",
     "TrainingInterrupted",
     "config_differences",
-    "evaluate",
     "run_defining",
     "train_in_lockstep",
 ]
-
-
-DONE_FILE = "done.json"
-"""Written in a run's folder when it reaches ``total_steps``: its steps and final returns."""
-
-
-def _seed(*parts: int) -> int:
-    return int(np.random.SeedSequence(list(parts)).generate_state(1)[0])
-
-
-def evaluate(
-    agent: TD3,
-    env: gym.Env[Any, Any],
-    episodes: int,
-    seed: int,
-    *,
-    values: CriticCheck | None = None,
-) -> list[float]:
-    """Returns of the student alone: deterministic ``mu(s)``, no advisors, no noise.
-
-    Args:
-        agent: the learner.
-        env: the evaluation env.
-        episodes: how many.
-        seed: episode ``i`` is reset with a seed derived from ``seed`` and ``i``.
-        values: when given, the critic's ``Q_1(s_t, a_t)`` at the visited states is compared
-            there with the discounted return actually collected from them.
-
-    Examples:
-        >>> import gymnasium as gym
-        >>> from advice_gym.algorithms import TD3, AgentConfig
-        >>> env = gym.make("Pendulum-v1")
-        >>> agent = TD3(3, env.action_space, AgentConfig(hidden_sizes=(16,)))
-        >>> returns = evaluate(agent, env, episodes=2, seed=0)
-        >>> len(returns), all(r < 0 for r in returns)  # Pendulum's returns are negative
-        (2, True)
-    """
-    returns = []
-    for episode in range(episodes):
-        obs, _ = env.reset(seed=_seed(seed, episode))
-        total, done, terminated = 0.0, False, False
-        visited: list[tuple[Any, Any, float]] = []
-        while not done:
-            action = agent.act(obs)
-            next_obs, reward, terminated, truncated, _ = env.step(action)
-            if values is not None:
-                visited.append((obs, action, float(reward)))
-            total += float(reward)
-            done = terminated or truncated
-            obs = next_obs
-        if values is not None:
-            values.add_episode(agent, visited, terminated=bool(terminated))
-        returns.append(total)
-    return returns
-
-
-def evaluate_guided(
-    agent: TD3,
-    env: GuidedEnv[Any, Any],
-    episodes: int,
-    seed: int,
-    choose: Callable[[Any, dict[str, Any], np.ndarray], int],
-) -> tuple[list[float], float]:
-    """Returns of the guided policy: at every step ``choose(obs, info, mu(s))`` picks among the
-    advice and the student's deterministic action, and the pick acts for that step (IBRL's
-    protocol, for a user who keeps the advisors at deployment). ``info`` also holds
-    ``episode_step``, the steps of the episode taken before this one. Episodes start as
-    `evaluate`'s with the same ``seed``.
-
-    Returns:
-        The returns, and the share of steps an advisor acted.
-    """
-    returns, advised, steps = [], 0, 0
-    for episode in range(episodes):
-        obs, info = env.reset(seed=_seed(seed, episode))
-        total, done, t = 0.0, False, 0
-        while not done:
-            student = agent.act(obs)
-            k = choose(obs, {**info, "episode_step": t}, student)
-            t += 1
-            if k < env.num_advisors:
-                env.commit(k, steps=1)
-            obs, reward, terminated, truncated, info = env.step(student)
-            advised += int(info["acted_by"]) != AGENT
-            steps += 1
-            total += float(reward)
-            done = terminated or truncated
-        returns.append(total)
-    return returns, advised / max(steps, 1)
 
 
 @dataclass(frozen=True)
@@ -173,6 +83,33 @@ class TrainResult:
     (``None``: a run finished by a version that did not record it)."""
     already_complete: bool = False
     """The folder held this run finished: nothing was trained."""
+
+    @classmethod
+    def of(
+        cls,
+        folder: RunFolder,
+        student: Path | None,
+        measured: dict[str, Any],
+        *,
+        already_complete: bool = False,
+    ) -> TrainResult:
+        """The result of the run in ``folder``, whose student file is ``student``;
+        ``measured`` holds what a done record holds (returns, steps, seconds)."""
+        best = folder.best_student_file
+        cpu = measured.get("cpu_seconds")
+        return cls(
+            out_dir=folder.path,
+            metrics_csv=folder.metrics_csv,
+            checkpoint=folder.checkpoint,
+            student=student,
+            best_student=best if best.exists() and student is not None else student,
+            final_return=float(measured["final_return"]),
+            best_return=float(measured["best_return"]),
+            steps=int(measured["steps"]),
+            train_seconds=float(measured["train_seconds"]),
+            cpu_seconds=None if cpu is None else float(cpu),
+            already_complete=already_complete,
+        )
 
 
 class Trainer:
@@ -250,8 +187,8 @@ class Trainer:
             )
         self.rng = np.random.default_rng(config.seed)
         self._advice_cache: tuple[int, int | None, AdviceConfig] = (-1, 0, config.advice)
-        self.out_dir = Path(config.out_dir)
-        self.checkpoint_path = self.out_dir / "checkpoint.pt"
+        self.folder = RunFolder(Path(config.out_dir))
+        self.out_dir, self.checkpoint_path = self.folder.path, self.folder.checkpoint
         self.step = 0
         self.episode = 0
         self.evaluations = 0
@@ -378,7 +315,7 @@ class Trainer:
         cfg = self.config
         say = announce or (lambda line: None)
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        done = self._done_record() if resume else None
+        done = self.folder.done_record() if resume else None
         if done is not None and int(done["total_steps"]) > cfg.total_steps:
             raise ValueError(
                 f"{self.out_dir} holds a run finished at {done['total_steps']} steps; a run of "
@@ -399,51 +336,13 @@ class Trainer:
                 say(f"{self.out_dir}: resuming from the checkpoint at step {self.step}")
         else:
             say(f"{self.out_dir}: starting")
-        (self.out_dir / DONE_FILE).unlink(missing_ok=True)
-        self._write_config()
+        self.folder.clear_done()
+        self.folder.write_config(self.config.model_dump(mode="json"))
         return None
 
-    def _write_config(self) -> None:
-        """``config.yaml``: the resolved configuration, beside the metrics."""
-        import yaml
-
-        text = yaml.safe_dump(self.config.model_dump(mode="json"), sort_keys=False)
-        atomic_write(self.out_dir / "config.yaml", text.encode())
-
-    def _done_record(self) -> dict[str, Any] | None:
-        path = self.out_dir / DONE_FILE
-        if not path.exists():
-            return None
-        try:
-            record = json.loads(path.read_text())
-            int(record["total_steps"])
-        except (OSError, ValueError, KeyError, TypeError):
-            return None  # a record of another version: the checkpoint decides
-        return dict(record)
-
     def _write_done(self, result: TrainResult) -> None:
-        record = {
-            "total_steps": self.config.total_steps,
-            "steps": result.steps,
-            "final_return": result.final_return,
-            "best_return": result.best_return,
-            "train_seconds": result.train_seconds,
-            "cpu_seconds": result.cpu_seconds,
-        }
-        atomic_write(self.out_dir / DONE_FILE, (json.dumps(record, indent=2) + "\n").encode())
-
-    def _what_was_kept(self) -> str:
-        where = f"interrupted at step {self.step}"
-        if self.checkpoint_path.exists():
-            step = int(load_checkpoint(self.checkpoint_path)["counters"]["step"])
-            return (
-                f"{where}; kept {self.checkpoint_path} (step {step}) and the metrics up to it: "
-                "the same command resumes from there"
-            )
-        return (
-            f"{where}; no checkpoint yet (the first comes after step "
-            f"{self.config.checkpoint_every}): {self.out_dir} keeps only config.yaml"
-            + (", metrics.csv" if (self.out_dir / "metrics.csv").exists() else "")
+        self.folder.write_done(
+            {"total_steps": self.config.total_steps, **dataclasses.asdict(result)}
         )
 
     def _episodes_done(self) -> bool:
@@ -465,7 +364,7 @@ class Trainer:
         """Reset the env for the current episode, and the clock of the steps/s column."""
         self._rate_since, self._rate_step = time.perf_counter(), self.step
         self.metrics = {}
-        return self.env.reset(seed=_seed(self.config.seed, self.episode))
+        return self.env.reset(seed=episode_seed(self.config.seed, self.episode))
 
     def _finished(self) -> bool:
         return self.step >= self.config.total_steps or self._episodes_done()
@@ -532,7 +431,7 @@ class Trainer:
                 self.next_checkpoint = self.step + cfg.checkpoint_every
                 self._save_checkpoint()
             self._remember_boundary()
-            obs, info = self.env.reset(seed=_seed(cfg.seed, self.episode))
+            obs, info = self.env.reset(seed=episode_seed(cfg.seed, self.episode))
         return obs, info
 
     def _save_checkpoint(self) -> None:
@@ -601,42 +500,32 @@ class Trainer:
         return advice
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
-        cfg = self.config
-        check = CriticCheck(cfg.agent.gamma)
-        seed = _seed(cfg.seed, 10**6 + self.evaluations)
-        returns = evaluate(self.agent, self.eval_env, cfg.eval_episodes, seed, values=check)
+        cfg, choice = self.config, self.method.guided_choice
+        measured = evaluate_policies(
+            self.agent,
+            self.eval_env,
+            self.eval_guided,
+            None
+            if choice is None
+            else lambda o, i, a: choice(self.agent, o, self._gated(i), cfg.advice, a),
+            episodes=cfg.eval_episodes,
+            seed=episode_seed(cfg.seed, 10**6 + self.evaluations),
+            gamma=cfg.agent.gamma,
+        )
         self.evaluations += 1
-        self.last_return = float(np.mean(returns))
+        self.last_return = measured.mean_return
         if self.last_return > self.best_return:
             self.best_return = self.last_return
-            self._save_student(self.out_dir / "student_best.safetensors")
+            self._save_student(self.folder.best_student_file)
         window = self.window / max(int(self.window.sum()), 1)
-        row: dict[str, Any] = {
-            "step": self.step,
-            "episodes": self.episode,
-            "eval_return": self.last_return,
-            "eval_return_std": float(np.std(returns)),
-            "steps_per_s": round(rate, 1),
-        }
-        if self.eval_guided is not None and self.method.guided_choice is not None:
-            guided, share = evaluate_guided(
-                self.agent,
-                self.eval_guided,
-                cfg.eval_episodes,
-                seed,
-                lambda o, i, a: self.method.guided_choice(  # type: ignore[misc]
-                    self.agent, o, self._gated(i), cfg.advice, a
-                ),
-            )
-            row["eval_return_guided"] = float(np.mean(guided))
-            row["eval_guided_advice_share"] = round(share, 4)
+        row: dict[str, Any] = {"step": self.step, "episodes": self.episode}
+        row.update(measured.student_columns(), steps_per_s=round(rate, 1))
+        row.update(measured.guided_columns())
         advice = cfg.advice
         if advice.reuse_schedule or advice.commitment_schedule:  # what the schedules set now
             now = self.advice_in_force()
             row["reuse_prob"], row["commitment"] = now.reuse_prob, now.commitment
-        if np.isfinite(check.actual):  # empty cells when no evaluated state counted
-            row["eval_value_critic"] = round(check.critic, 4)
-            row["eval_value_actual"] = round(check.actual, 4)
+        row.update(measured.critic_columns())
         row.update({key: round(value, 6) for key, value in metrics.items()})
         row.update(self.agent.after_evaluation(self.last_return, row.get("eval_return_guided")))
         if self.gate is not None:
@@ -673,31 +562,17 @@ class Trainer:
         self, *, already_complete: bool = False, done: dict[str, Any] | None = None
     ) -> TrainResult:
         if done is not None:  # the finished run's own record: its files are on disk
-            student_file = self.out_dir / "student.safetensors"
-            student = student_file if student_file.exists() else None
-            final, best_return = float(done["final_return"]), float(done["best_return"])
-            steps, seconds = int(done["steps"]), float(done["train_seconds"])
-            cpu = done.get("cpu_seconds")
-            cpu_seconds = None if cpu is None else float(cpu)
-        else:
-            student = self._save_student(self.out_dir / "student.safetensors")
-            final, best_return = self.last_return, self.best_return
-            steps, seconds = self.step, round(self.elapsed_s, 1)
-            cpu_seconds = round(self.cpu_s, 1)
-        best = self.out_dir / "student_best.safetensors"
-        return TrainResult(
-            out_dir=self.out_dir,
-            metrics_csv=self.out_dir / "metrics.csv",
-            checkpoint=self.checkpoint_path,
-            student=student,
-            best_student=best if best.exists() and student is not None else student,
-            final_return=final,
-            best_return=best_return,
-            steps=steps,
-            train_seconds=seconds,
-            cpu_seconds=cpu_seconds,
-            already_complete=already_complete,
-        )
+            kept = self.folder.student_file
+            student = kept if kept.exists() else None
+            return TrainResult.of(self.folder, student, done, already_complete=already_complete)
+        measured = {
+            "final_return": self.last_return,
+            "best_return": self.best_return,
+            "steps": self.step,
+            "train_seconds": round(self.elapsed_s, 1),
+            "cpu_seconds": round(self.cpu_s, 1),
+        }
+        return TrainResult.of(self.folder, self._save_student(self.folder.student_file), measured)
 
 
 class Updates:
@@ -775,7 +650,9 @@ def train_in_lockstep(
                 seed._save_final_checkpoint()
             finished = True
     except KeyboardInterrupt:
-        raise TrainingInterrupted(lead._what_was_kept()) from None
+        raise TrainingInterrupted(
+            lead.folder.what_was_kept(lead.step, lead.config.checkpoint_every)
+        ) from None
     finally:
         bar.close()
         for logger in loggers:
