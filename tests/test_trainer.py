@@ -420,3 +420,26 @@ def test_a_stack_shares_its_cpu_time_among_its_seeds(tmp_path):
     assert shares[0] == pytest.approx(shares[1], abs=0.2)
     # the loop's CPU time, split, not counted twice (each share rounded to 0.1 s)
     assert 0.5 * used <= sum(shares) <= used + 0.1
+
+
+def test_a_done_record_this_version_cannot_read_leaves_the_run_to_its_checkpoint(tmp_path):
+    """An unreadable ``done.json`` is no finished run: the final checkpoint decides, and the run
+    ends where it was with a done record written again."""
+    config = _pendulum_config(tmp_path, "none", 600, eval_every=300, checkpoint_every=300)
+    first = Trainer(config).run()
+    done = config.out_dir / "done.json"
+    done.write_text('{"steps": "six hundred"}')  # no total_steps: another version's record
+    lines: list[str] = []
+    again = Trainer(config).run(announce=lines.append)
+    assert not again.already_complete and "resuming from the checkpoint" in lines[0]
+    record = json.loads(done.read_text())
+    assert record["total_steps"] == 600 and record["final_return"] == first.final_return
+    assert list(record) == [
+        "total_steps",
+        "steps",
+        "final_return",
+        "best_return",
+        "train_seconds",
+        "cpu_seconds",
+    ]
+    assert Trainer(config).run().already_complete  # now it reads as finished
