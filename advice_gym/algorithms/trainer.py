@@ -188,7 +188,6 @@ class Trainer:
         self.rng = np.random.default_rng(config.seed)
         self._advice_cache: tuple[int, int | None, AdviceConfig] = (-1, 0, config.advice)
         self.folder = RunFolder(Path(config.out_dir))
-        self.out_dir, self.checkpoint_path = self.folder.path, self.folder.checkpoint
         self.step = 0
         self.episode = 0
         self.evaluations = 0
@@ -204,6 +203,16 @@ class Trainer:
         self._sitting_start = time.perf_counter()
         self._sitting_cpu_start = time.process_time()
         self._sharing = 1  # the seeds training in this process with it, itself included
+
+    @property
+    def out_dir(self) -> Path:
+        """The run's folder (``config.out_dir``)."""
+        return self.folder.path
+
+    @property
+    def checkpoint_path(self) -> Path:
+        """The run's checkpoint, in its folder."""
+        return self.folder.checkpoint
 
     # ------------------------------------------------------------------ checkpoints
     def _state(self, *, with_buffer: bool = True) -> dict[str, Any]:
