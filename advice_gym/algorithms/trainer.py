@@ -13,10 +13,9 @@ and a resumed run continues exactly as an uninterrupted one.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -350,9 +349,7 @@ class Trainer:
         return None
 
     def _write_done(self, result: TrainResult) -> None:
-        self.folder.write_done(
-            {"total_steps": self.config.total_steps, **dataclasses.asdict(result)}
-        )
+        self.folder.write_done({"total_steps": self.config.total_steps, **asdict(result)})
 
     def _episodes_done(self) -> bool:
         limit = self.config.max_episodes
