@@ -110,7 +110,7 @@ def check_folder(spec: SweepSpec, root: Path, runs: Sequence[Run]) -> None:
 
     from advice_gym.algorithms import load_config
     from advice_gym.algorithms.methods import canonical_dump, read_config
-    from advice_gym.algorithms.trainer import config_differences
+    from advice_gym.algorithms.resume import config_differences
 
     old = recorded_spec(root)
     if old is not None:

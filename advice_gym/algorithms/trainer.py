@@ -12,7 +12,6 @@ and a resumed run continues exactly as an uninterrupted one.
 
 from __future__ import annotations
 
-import copy
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
@@ -21,22 +20,35 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pydantic
 import torch
 
 from advice_gym.advisors.base import Advisor
 from advice_gym.advisors.native import save_actor
 from advice_gym.algorithms.common.buffer import ReplayBuffer
-from advice_gym.algorithms.common.checkpoint import load_checkpoint, save_checkpoint, to_numpy
-from advice_gym.algorithms.common.config import AdviceConfig, TrainConfig
+from advice_gym.algorithms.common.checkpoint import (
+    EpisodeBoundary,
+    load_checkpoint,
+    save_checkpoint,
+    to_numpy,
+)
+from advice_gym.algorithms.common.clock import RunClock
+from advice_gym.algorithms.common.config import AdviceConfig, AdviceSchedule, TrainConfig
 from advice_gym.algorithms.common.logging import MetricsLogger
 from advice_gym.algorithms.common.run_folder import RunFolder
 from advice_gym.algorithms.evaluation import episode_seed, evaluate_policies
 from advice_gym.algorithms.gate import AdvisorGate
-from advice_gym.algorithms.methods import canonical_dump, read_config, resolve
+from advice_gym.algorithms.methods import resolve
+from advice_gym.algorithms.resume import (
+    PRESENTATION_KEYS,
+    ConfigMismatchError,
+    check_resumable,
+    config_differences,
+    run_defining,
+)
+from advice_gym.algorithms.run_envs import RunEnvs
 from advice_gym.algorithms.td3 import TD3
 from advice_gym.envs import make_env
-from advice_gym.guided_env import AGENT, GuidedEnv
+from advice_gym.guided_env import AGENT
 
 __all__ = [
     "ConfigMismatchError",
@@ -130,36 +142,12 @@ class Trainer:
         self.method = resolve(config.advice)
         self.method.check(config.advice, advisors)
         self.factory = env_factory or (lambda: make_env(config.env_id, **config.env_kwargs))
-        base = self.factory()
-        space, obs_space = base.action_space, base.observation_space
-        if not isinstance(space, gym.spaces.Box) or not isinstance(obs_space, gym.spaces.Box):
-            raise ValueError(
-                f"{config.env_id} has {type(obs_space).__name__} observations and "
-                f"{type(space).__name__} actions; the trainer needs Box spaces"
-            )
-        self.action_space: gym.spaces.Box = space
-        self.observation_space: gym.spaces.Box = obs_space
-        self.guided: GuidedEnv[Any, Any] | None = None
-        self.env: gym.Env[Any, Any] = base
-        if self.method.guided:
-            self.guided = GuidedEnv(
-                base,
-                advisors,
-                commitment=config.advice.commitment,
-                random_advisor=config.advice.random_advisor and self.method.random_advisor,
-            )
-            self.env = self.guided
-        self.eval_env = self.factory()
-        self.eval_guided: GuidedEnv[Any, Any] | None = None  # the guided policy's evaluation
-        if self.method.guided and self.method.guided_choice is not None:
-            self.eval_guided = GuidedEnv(
-                self.eval_env,
-                advisors,
-                commitment=1,
-                random_advisor=config.advice.random_advisor and self.method.random_advisor,
-            )
-        self.names = list(self.guided.advisor_names) if self.guided is not None else []
-        obs_size = int(np.prod(obs_space.shape))
+        envs = RunEnvs.build(config, self.method, advisors, self.factory)
+        self.env, self.guided, self.eval_env = envs.env, envs.guided, envs.eval_env
+        self.eval_guided = envs.eval_guided  # the guided policy's evaluation
+        self.action_space, self.observation_space = envs.action_space, envs.observation_space
+        self.names = envs.advisor_names
+        space, obs_size = self.action_space, int(np.prod(self.observation_space.shape))
         torch.manual_seed(config.seed)
         self.agent: TD3 = self.method.learner(
             obs_size,
@@ -185,7 +173,7 @@ class Trainer:
                 self.names, config.advice.gate, config.agent.gamma, self._student_values
             )
         self.rng = np.random.default_rng(config.seed)
-        self._advice_cache: tuple[int, int | None, AdviceConfig] = (-1, 0, config.advice)
+        self.schedule = AdviceSchedule(config.advice)
         self.folder = RunFolder(Path(config.out_dir))
         self.step = 0
         self.episode = 0
@@ -196,12 +184,8 @@ class Trainer:
         self.metrics: dict[str, float] = {}  # the latest update's losses
         self.last_return = float("nan")
         self.best_return = -float("inf")
-        self.elapsed_before = 0.0  # wall seconds of the earlier sittings of a resumed run
-        self.cpu_before = 0.0  # and their CPU seconds
-        self._boundary: dict[str, Any] | None = None  # see _remember_boundary
-        self._sitting_start = time.perf_counter()
-        self._sitting_cpu_start = time.process_time()
-        self._sharing = 1  # the seeds training in this process with it, itself included
+        self.clock = RunClock()
+        self.boundary = EpisodeBoundary()  # see _remember_boundary
 
     @property
     def out_dir(self) -> Path:
@@ -227,8 +211,8 @@ class Trainer:
                 "next_checkpoint": self.next_checkpoint,
                 "last_return": self.last_return,
                 "best_return": self.best_return,
-                "elapsed_s": self.elapsed_s,
-                "cpu_s": self.cpu_s,
+                "elapsed_s": self.clock.wall_s,
+                "cpu_s": self.clock.cpu_s,
             },
             "window": self.window.copy(),
             "rows": list(self.rows),
@@ -237,21 +221,9 @@ class Trainer:
         }
 
     def _restore(self, state: dict[str, Any]) -> None:
-        try:  # a key added since the checkpoint was written takes its default, as it had then
-            written = canonical_dump(read_config(state["config"]))
-        except pydantic.ValidationError as error:
-            first = error.errors()[0]
-            where = ".".join(str(part) for part in first["loc"])
-            raise ValueError(
-                f"{self.checkpoint_path} holds a configuration this version cannot read "
-                f"({where}: {first['msg']}); use another out_dir or delete it"
-            ) from None
-        step = int(state["counters"]["step"])
-        differing = config_differences(written, canonical_dump(self.config))
-        if "total_steps" in differing and self.config.total_steps >= step:
-            differing.remove("total_steps")  # a longer (or shorter, unfinished) run goes on alike
-        if differing:
-            raise ConfigMismatchError(self.checkpoint_path, differing, written, self.config)
+        check_resumable(
+            state["config"], self.config, self.checkpoint_path, int(state["counters"]["step"])
+        )
         self.agent.load_state_dict(state["agent"])
         self.buffer.load_state_dict(to_numpy(state["buffer"]))
         self.rng.bit_generator.state = state["rng"]
@@ -262,8 +234,7 @@ class Trainer:
         self.next_checkpoint = int(counters["next_checkpoint"])
         self.last_return = float(counters["last_return"])
         self.best_return = float(counters["best_return"])
-        self.elapsed_before = float(counters.get("elapsed_s", 0.0))
-        self.cpu_before = float(counters.get("cpu_s", 0.0))
+        self.clock.restore(wall_s=counters.get("elapsed_s", 0.0), cpu_s=counters.get("cpu_s", 0.0))
         self.window = np.asarray(state["window"]).astype(np.int64)
         self.rows = [dict(r) for r in state["rows"]]
         if self.gate is not None:
@@ -355,17 +326,6 @@ class Trainer:
         limit = self.config.max_episodes
         return limit is not None and self.episode >= limit
 
-    @property
-    def elapsed_s(self) -> float:
-        """Wall seconds spent training this run, over all its sittings."""
-        return self.elapsed_before + time.perf_counter() - self._sitting_start
-
-    @property
-    def cpu_s(self) -> float:
-        """CPU seconds of the training process spent on this run, over all its sittings (a
-        stack's, divided by its seeds)."""
-        return self.cpu_before + (time.process_time() - self._sitting_cpu_start) / self._sharing
-
     def _start(self) -> tuple[Any, dict[str, Any]]:
         """Reset the env for the current episode, and the clock of the steps/s column."""
         self._rate_since, self._rate_step = time.perf_counter(), self.step
@@ -447,25 +407,15 @@ class Trainer:
         """Keep the state between two episodes (where checkpoints are taken) once the run's
         end is less than an episode away: a longer run continues from there exactly."""
         horizon = getattr(self.env.spec, "max_episode_steps", None)
-        if horizon is not None and self.config.total_steps - self.step > horizon:
-            return
-        state = self._state(with_buffer=False)
-        state["agent"] = copy.deepcopy(state["agent"])
-        state["buffer_size"] = len(self.buffer)
-        self._boundary = state
+        if horizon is None or self.config.total_steps - self.step <= horizon:
+            self.boundary.remember(self._state(with_buffer=False), len(self.buffer))
 
     def _save_final_checkpoint(self) -> None:
         """The checkpoint of a finished run: the last state between two episodes, so that a
         run continued to more steps repeats the end of this one exactly and goes on; the
         current state when the buffer has wrapped around since."""
-        boundary = self._boundary
-        if boundary is not None:
-            size = int(boundary.pop("buffer_size"))
-            if self.buffer.position == len(self.buffer) < self.buffer.capacity:
-                boundary["buffer"] = self.buffer.state_dict(limit=size)
-                save_checkpoint(self.checkpoint_path, boundary)
-                return
-        self._save_checkpoint()
+        if not self.boundary.save(self.checkpoint_path, self.buffer):
+            self._save_checkpoint()
 
     def _choose(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """Random during the warm-up and with probability epsilon, else the method's rule."""
@@ -499,11 +449,7 @@ class Trainer:
     def advice_in_force(self) -> AdviceConfig:
         """The advice configuration at the current step: ``commitment`` and ``reuse_prob`` as
         their schedules (``advice.commitment_schedule``, ``advice.reuse_schedule``) set them."""
-        start, until, advice = self._advice_cache
-        if not (start <= self.step and (until is None or self.step < until)):
-            advice = self.config.advice.at(self.step)
-            self._advice_cache = (self.step, self.config.advice.next_change(self.step), advice)
-        return advice
+        return self.schedule.at(self.step)
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
         cfg, choice = self.config, self.method.guided_choice
@@ -575,8 +521,8 @@ class Trainer:
             "final_return": self.last_return,
             "best_return": self.best_return,
             "steps": self.step,
-            "train_seconds": round(self.elapsed_s, 1),
-            "cpu_seconds": round(self.cpu_s, 1),
+            "train_seconds": round(self.clock.wall_s, 1),
+            "cpu_seconds": round(self.clock.cpu_s, 1),
         }
         return TrainResult.of(self.folder, self._save_student(self.folder.student_file), measured)
 
@@ -627,8 +573,7 @@ def train_in_lockstep(
     ]
     bar = _progress(cfg.total_steps, lead.step, enabled=cfg.progress)
     for seed in seeds:
-        seed._sitting_start = time.perf_counter()
-        seed._sitting_cpu_start, seed._sharing = time.process_time(), len(seeds)
+        seed.clock.start_sitting(sharing=len(seeds))
     finished = False
     try:
         observations = [s._start() for s in seeds]
@@ -673,55 +618,6 @@ def train_in_lockstep(
 def _rate(steps: int, since: float) -> float:
     """Steps per second since the ``time.perf_counter()`` value ``since``."""
     return steps / max(time.perf_counter() - since, 1e-9)
-
-
-PRESENTATION_KEYS = frozenset({"out_dir", "progress", "tensorboard"})
-"""Configuration keys that do not change what a run computes (a resume may change them)."""
-
-
-def run_defining(config: dict[str, Any]) -> dict[str, Any]:
-    """A dumped configuration without the keys of `PRESENTATION_KEYS`."""
-    return {k: v for k, v in config.items() if k not in PRESENTATION_KEYS}
-
-
-def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
-    if not isinstance(data, dict):
-        return {prefix: data}
-    out: dict[str, Any] = {}
-    for key, value in data.items():
-        out.update(_flat(value, f"{prefix}{key}." if isinstance(value, dict) else prefix + key))
-    return out
-
-
-def config_differences(before: dict[str, Any], after: dict[str, Any]) -> list[str]:
-    """The dotted keys whose values differ between two dumped configurations, the keys of
-    `PRESENTATION_KEYS` aside.
-
-    Examples:
-        >>> config_differences({"seed": 0, "agent": {"tau": 0.005}, "out_dir": "a"},
-        ...                    {"seed": 0, "agent": {"tau": 0.01}, "out_dir": "b"})
-        ['agent.tau']
-    """
-    old = {k: v for k, v in _flat(before).items() if k.split(".")[0] not in PRESENTATION_KEYS}
-    new = {k: v for k, v in _flat(after).items() if k.split(".")[0] not in PRESENTATION_KEYS}
-    return sorted(k for k in old.keys() | new.keys() if old.get(k) != new.get(k))
-
-
-class ConfigMismatchError(ValueError):
-    """A run folder's checkpoint was written with another configuration; the message names
-    each differing key with both values."""
-
-    def __init__(
-        self, checkpoint: Path, keys: Sequence[str], written: dict[str, Any], now: TrainConfig
-    ) -> None:
-        old, new = _flat(written), _flat(canonical_dump(now))
-        shown = ", ".join(f"{k} ({old.get(k)!r} there, {new.get(k)!r} now)" for k in keys[:4])
-        more = f" and {len(keys) - 4} more" if len(keys) > 4 else ""
-        super().__init__(
-            f"{checkpoint} was written by a run with another configuration: {shown}{more}; "
-            "start it over with --restart (restart=True), or give another --out (out_dir)"
-        )
-        self.keys = list(keys)
 
 
 class TrainingInterrupted(KeyboardInterrupt):

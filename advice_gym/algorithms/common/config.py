@@ -27,6 +27,7 @@ __all__ = [
     "TRAINING_PRESETS",
     "AgentConfig",
     "AdviceConfig",
+    "AdviceSchedule",
     "AdvisorSpec",
     "GateConfig",
     "TrainConfig",
@@ -216,6 +217,30 @@ class AdviceConfig(_Strict):
         )
         reuse = next((p for s, p in reversed(self.reuse_schedule) if s <= step), self.reuse_prob)
         return self.model_copy(update={"commitment": commitment, "reuse_prob": reuse})
+
+
+class AdviceSchedule:
+    """`AdviceConfig.at` for a run that asks at every step: the configuration in force is
+    computed again only at a step where a schedule changes a value.
+
+    Examples:
+        >>> schedule = AdviceSchedule(AdviceConfig(reuse_schedule=((0, 1.0), (100, 0.2))))
+        >>> [schedule.at(step).reuse_prob for step in (0, 99, 100, 5_000)]
+        [1.0, 1.0, 0.2, 0.2]
+    """
+
+    def __init__(self, advice: AdviceConfig) -> None:
+        self.advice = advice
+        self._span: tuple[int, int | None] = (-1, 0)  # the steps where _now holds: none yet
+        self._now = advice
+
+    def at(self, step: int) -> AdviceConfig:
+        """The configuration in force at ``step``."""
+        start, until = self._span
+        if not (start <= step and (until is None or step < until)):
+            self._now = self.advice.at(step)
+            self._span = (step, self.advice.next_change(step))
+        return self._now
 
 
 TRAINING_PRESETS: dict[str, dict[str, Any]] = {
