@@ -443,3 +443,42 @@ def test_a_done_record_this_version_cannot_read_leaves_the_run_to_its_checkpoint
         "cpu_seconds",
     ]
     assert Trainer(config).run().already_complete  # now it reads as finished
+
+
+def test_the_final_checkpoint_holds_the_buffer_as_it_was_at_the_kept_boundary(tmp_path):
+    from advice_gym.algorithms.common.checkpoint import EpisodeBoundary, load_checkpoint
+
+    buffer = ReplayBuffer(5, 1, 1)
+    for i in range(2):
+        buffer.add(np.array([i]), np.array([0.0]), float(i), np.array([i + 1]), False)
+    boundary = EpisodeBoundary()
+    assert not boundary.save(tmp_path / "none.pt", buffer)  # nothing kept yet
+    state = {"agent": {"w": torch.zeros(2)}, "counters": {"step": 2}}
+    boundary.remember(state, len(buffer))
+    state["agent"]["w"] += 1  # the learner goes on training; the kept copy does not
+    buffer.add(np.array([2]), np.array([0.0]), 2.0, np.array([3]), False)
+    assert boundary.save(tmp_path / "final.pt", buffer)
+    written = load_checkpoint(tmp_path / "final.pt")
+    assert written["counters"]["step"] == 2 and written["agent"]["w"].tolist() == [0.0, 0.0]
+    assert written["buffer"]["size"] == 2  # the first 2 transitions only
+    assert written["buffer"]["arrays"]["rewards"].tolist() == [0.0, 1.0]
+    for i in range(3, 6):  # the buffer wraps around: the boundary's transitions are gone
+        buffer.add(np.array([i]), np.array([0.0]), float(i), np.array([i + 1]), False)
+    assert not boundary.save(tmp_path / "wrapped.pt", buffer)
+    assert not (tmp_path / "wrapped.pt").exists()
+
+
+def test_a_run_clock_counts_earlier_sittings_and_shares_cpu_among_a_stack():
+    from advice_gym.algorithms.common.clock import RunClock
+
+    clock = RunClock()
+    clock.restore(wall_s=10.0, cpu_s=4.0)
+    clock.start_sitting(sharing=4)
+    start = time.process_time()
+    while time.process_time() - start < 0.2:  # 0.2 CPU seconds of work
+        pass
+    used = time.process_time() - start
+    assert 4.0 + used / 4 <= clock.cpu_s <= 4.0 + (used + 0.05) / 4
+    assert clock.wall_s >= 10.0 + used * 0.9
+    with pytest.raises(ValueError, match="sharing must be at least 1"):
+        clock.start_sitting(sharing=0)
