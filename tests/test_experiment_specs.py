@@ -274,13 +274,14 @@ def test_modern_specs_are_todays_regime_and_their_claims_name_real_methods(path,
             assert side in conditions, side  # a claim names a condition its spec runs
 
 
-SHARED_RUNS = [  # (spec, the spec whose runs it copies, the conditions copied, how many runs)
-    ("exploration-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
-    ("critic-choice-hopper", "ablation-hopper", {"*/*/paper", "*/*/reuse-1"}, 6),
-    ("reuse-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
-    ("walker2d-ibrl-critic", "walker2d-advice", {"*/*/default"}, 10),
-    ("walker2d-adversary-lea-p", "walker2d-advice", {"none/*/default"}, 5),
-    ("lea-p-terms-hopper", "advisor-quality-hopper", {"*/*/default"}, 15),
+SHARED_RUNS = [  # (spec, the spec whose runs it copies, the runs copied, how many)
+    ("exploration-hopper", "advisor-quality-hopper", {"*/*/default/*"}, 15),
+    ("critic-choice-hopper", "ablation-hopper", {"*/*/paper/*", "*/*/reuse-1/*"}, 6),
+    ("reuse-hopper", "advisor-quality-hopper", {"*/*/default/*"}, 15),
+    ("walker2d-ibrl-critic", "walker2d-advice", {"*/*/default/*"}, 10),
+    ("walker2d-adversary-lea-p", "walker2d-advice", {"none/*/default/*"}, 5),
+    ("lea-p-terms-hopper", "advisor-quality-hopper", {"*/*/default/*"}, 15),
+    ("goal-hopper-10-seeds", "advisor-quality-hopper", {"*/*/default/seed[0-4]"}, 10),
 ]
 
 
@@ -298,7 +299,7 @@ def test_a_spec_that_copies_another_specs_runs_has_their_configuration(
     shared = [
         r
         for r in spec.runs(tmp_path)
-        if any(fnmatch.fnmatchcase("/".join(r.condition), p) for p in patterns)
+        if any(fnmatch.fnmatchcase(f"{'/'.join(r.condition)}/seed{r.seed}", p) for p in patterns)
     ]
     assert len(shared) == count and all(r.id in theirs for r in shared)
     for run in shared:
