@@ -482,3 +482,23 @@ def test_a_run_clock_counts_earlier_sittings_and_shares_cpu_among_a_stack():
     assert clock.wall_s >= 10.0 + used * 0.9
     with pytest.raises(ValueError, match="sharing must be at least 1"):
         clock.start_sitting(sharing=0)
+
+
+def test_a_checkpoint_goes_on_with_more_steps_and_fewer_only_while_unfinished(tmp_path):
+    from advice_gym.algorithms.resume import ConfigMismatchError, check_resumable
+
+    def config(steps, out_dir=tmp_path, **overrides):
+        return pendulum_config(out_dir, "none", steps, eval_every=500, **overrides)
+
+    written = config(1000).model_dump(mode="json")
+    where = tmp_path / "checkpoint.pt"
+    longer = config(5000, tmp_path / "elsewhere")  # out_dir only presents
+    check_resumable(written, longer, where, step=800)
+    check_resumable(written, config(900), where, step=800)
+    with pytest.raises(ConfigMismatchError, match=r"total_steps \(1000 there, 700 now\)") as err:
+        check_resumable(written, config(700), where, step=800)
+    assert err.value.keys == ["total_steps"] and str(where) in str(err.value)
+    other = config(1000, **{"agent.gamma": 0.9, "seed": 3})
+    with pytest.raises(ConfigMismatchError) as err:
+        check_resumable(written, other, where, step=800)
+    assert err.value.keys == ["agent.gamma", "seed"]
