@@ -207,6 +207,11 @@ MAIN_JOBS = [  # (a main job's spec, the spec whose runs it repeats on new seeds
     ("main", "reuse-hopper"),  # the one before it
 ]
 
+RUN_AFTER_ITS_VERDICT = {  # a main job: the sweeps on its seeds, written after its runs had
+    # been published, which therefore could not have informed its choice of configuration
+    "main": {"modern-goal-hopper-10-seeds"},
+}
+
 
 @pytest.mark.parametrize("name, source", MAIN_JOBS)
 def test_a_main_job_trains_as_its_source_specs_runs_on_seeds_no_other_sweep_ran(
@@ -238,6 +243,7 @@ def test_a_main_job_trains_as_its_source_specs_runs_on_seeds_no_other_sweep_ran(
             for folder in results.iterdir()
             if (spec := recorded_spec(folder)) is not None
             and spec.name != main_job.name
+            and spec.name not in RUN_AFTER_ITS_VERDICT.get(name, set())
             and spec.base.get("env_id") == "Hopper-v5"
             for seed in spec.seeds
         }
