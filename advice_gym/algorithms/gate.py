@@ -31,9 +31,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from advice_gym.algorithms.common.config import GateConfig
+from advice_gym.algorithms.td3 import TD3
 from advice_gym.guided_env import AGENT
 
-__all__ = ["AdvisorGate", "Worth"]
+__all__ = ["AdvisorGate", "Worth", "student_value"]
+
+
+def student_value(agent: TD3) -> Callable[[NDArray[Any]], NDArray[Any]]:
+    """The gate's ``V``: ``V(s) = Q'(s, mu'(s))`` of a few states, the target critic at the
+    target actor's action of ``agent``."""
+
+    def value(states: NDArray[Any]) -> NDArray[Any]:
+        actions = np.stack([agent.policy_mean(s, "target") for s in states])
+        return agent.first_critic_values(states, actions, "target")
+
+    return value
 
 
 @dataclass(frozen=True)
@@ -177,6 +189,11 @@ class AdvisorGate:
         if self._open.all():
             return info
         return {**info, "advice_valid": self.offered(info["advice_valid"], rng)}
+
+    def evaluation_info(self, info: dict[str, Any]) -> dict[str, Any]:
+        """``info`` with the closed advisors masked, and no probes (a copy): what the guided
+        policy's evaluation offers."""
+        return {**info, "advice_valid": np.asarray(info["advice_valid"], dtype=bool) & self._open}
 
     # ---------------------------------------------------------------- metrics and checkpoints
     def window_metrics(self, steps: int) -> dict[str, float]:

@@ -15,6 +15,7 @@ from advice_gym.algorithms.methods import canonical_dump, read_config
 __all__ = [
     "ConfigMismatchError",
     "PRESENTATION_KEYS",
+    "check_not_shorter",
     "check_resumable",
     "config_differences",
     "run_defining",
@@ -95,3 +96,23 @@ def check_resumable(
         differing.remove("total_steps")  # a longer (or shorter, unfinished) run goes on alike
     if differing:
         raise ConfigMismatchError(checkpoint, differing, before, config)
+
+
+def check_not_shorter(done: dict[str, Any] | None, config: TrainConfig, folder: Path) -> None:
+    """Raise when ``folder``'s done record ``done`` is of a run finished at more steps than
+    ``config.total_steps``: a shorter run cannot be cut from it.
+
+    Examples:
+        >>> config = TrainConfig(total_steps=1000)
+        >>> check_not_shorter({"total_steps": 1000}, config, Path("run"))  # the same run
+        >>> check_not_shorter({"total_steps": 5000}, config, Path("run"))  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: run holds a run finished at 5000 steps; a run of 1000 steps cannot be ...
+    """
+    if done is not None and int(done["total_steps"]) > config.total_steps:
+        raise ValueError(
+            f"{folder} holds a run finished at {done['total_steps']} steps; a run of "
+            f"{config.total_steps} steps cannot be cut from it: start it over with --restart "
+            "(restart=True), or give another --out (out_dir)"
+        )

@@ -33,14 +33,15 @@ from advice_gym.algorithms.common.checkpoint import (
 )
 from advice_gym.algorithms.common.clock import RunClock
 from advice_gym.algorithms.common.config import AdviceConfig, AdviceSchedule, TrainConfig
-from advice_gym.algorithms.common.logging import MetricsLogger
+from advice_gym.algorithms.common.logging import ActingShares, MetricsLogger
 from advice_gym.algorithms.common.run_folder import RunFolder
 from advice_gym.algorithms.evaluation import episode_seed, evaluate_policies
-from advice_gym.algorithms.gate import AdvisorGate
+from advice_gym.algorithms.gate import AdvisorGate, student_value
 from advice_gym.algorithms.methods import resolve
 from advice_gym.algorithms.resume import (
     PRESENTATION_KEYS,
     ConfigMismatchError,
+    check_not_shorter,
     check_resumable,
     config_differences,
     run_defining,
@@ -170,7 +171,7 @@ class Trainer:
         self.gate: AdvisorGate | None = None
         if config.advice.gate is not None and self.guided is not None:
             self.gate = AdvisorGate(
-                self.names, config.advice.gate, config.agent.gamma, self._student_values
+                self.names, config.advice.gate, config.agent.gamma, student_value(self.agent)
             )
         self.rng = np.random.default_rng(config.seed)
         self.schedule = AdviceSchedule(config.advice)
@@ -179,7 +180,7 @@ class Trainer:
         self.episode = 0
         self.evaluations = 0
         self.next_checkpoint = config.checkpoint_every
-        self.window = np.zeros(k + 1, dtype=np.int64)  # who acted since the last evaluation
+        self.acting = ActingShares(self.names)  # who acted since the last evaluation
         self.rows: list[dict[str, Any]] = []
         self.metrics: dict[str, float] = {}  # the latest update's losses
         self.last_return = float("nan")
@@ -214,7 +215,7 @@ class Trainer:
                 "elapsed_s": self.clock.wall_s,
                 "cpu_s": self.clock.cpu_s,
             },
-            "window": self.window.copy(),
+            "window": self.acting.counts.copy(),
             "rows": list(self.rows),
             **({"gate": self.gate.state_dict()} if self.gate is not None else {}),
             "config": self.config.model_dump(mode="json"),
@@ -235,7 +236,7 @@ class Trainer:
         self.last_return = float(counters["last_return"])
         self.best_return = float(counters["best_return"])
         self.clock.restore(wall_s=counters.get("elapsed_s", 0.0), cpu_s=counters.get("cpu_s", 0.0))
-        self.window = np.asarray(state["window"]).astype(np.int64)
+        self.acting.counts = np.asarray(state["window"]).astype(np.int64)
         self.rows = [dict(r) for r in state["rows"]]
         if self.gate is not None:
             self.gate.load_state_dict(state["gate"])
@@ -295,12 +296,7 @@ class Trainer:
         say = announce or (lambda line: None)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         done = self.folder.done_record() if resume else None
-        if done is not None and int(done["total_steps"]) > cfg.total_steps:
-            raise ValueError(
-                f"{self.out_dir} holds a run finished at {done['total_steps']} steps; a run of "
-                f"{cfg.total_steps} steps cannot be cut from it: start it over with --restart "
-                "(restart=True), or give another --out (out_dir)"
-            )
+        check_not_shorter(done, cfg, self.out_dir)
         if resume and self.checkpoint_path.exists():
             self._restore(load_checkpoint(self.checkpoint_path))
             if done is not None and int(done["total_steps"]) == cfg.total_steps:
@@ -340,7 +336,7 @@ class Trainer:
         next_obs, reward, terminated, truncated, next_info = self.env.step(action)
         executed = next_info.get("executed_action", action)
         acted = int(next_info.get("acted_by", AGENT))
-        self.window[acted] += 1  # AGENT (-1) is the last slot: the student
+        self.acting.count(acted)
         if self.gate is not None and self.step >= self.config.agent.warmup_steps:
             self.gate.observe(
                 np.asarray(obs),
@@ -430,18 +426,6 @@ class Trainer:
             info = self.gate.masked_info(info, self.rng)
         return self._policy_action(obs, info)
 
-    def _gated(self, info: dict[str, Any]) -> dict[str, Any]:
-        """``info`` with the advisors the gate has closed masked (no probes): the guided
-        policy's evaluation offers only open advisors."""
-        if self.gate is None:
-            return info
-        return {**info, "advice_valid": info["advice_valid"] & self.gate.open_mask()}
-
-    def _student_values(self, states: np.ndarray) -> np.ndarray:
-        """``Q'(s, mu'(s))`` of a few states: the student's value, for the gate."""
-        actions = np.stack([self.agent.policy_mean(s, "target") for s in states])
-        return self.agent.first_critic_values(states, actions, "target")
-
     def _policy_action(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         """The method's acting rule (a hook for a driver that computes it for many runs)."""
         return self.method.act(self.agent, obs, info, self.guided, self.rng, self.advice_in_force())
@@ -452,14 +436,15 @@ class Trainer:
         return self.schedule.at(self.step)
 
     def _evaluate(self, logger: MetricsLogger, metrics: dict[str, float], rate: float) -> None:
-        cfg, choice = self.config, self.method.guided_choice
+        cfg, choice, gate = self.config, self.method.guided_choice, self.gate
+        offered = (lambda info: info) if gate is None else gate.evaluation_info
         measured = evaluate_policies(
             self.agent,
             self.eval_env,
             self.eval_guided,
             None
             if choice is None
-            else lambda o, i, a: choice(self.agent, o, self._gated(i), cfg.advice, a),
+            else lambda o, i, a: choice(self.agent, o, offered(i), cfg.advice, a),
             episodes=cfg.eval_episodes,
             seed=episode_seed(cfg.seed, 10**6 + self.evaluations),
             gamma=cfg.agent.gamma,
@@ -469,7 +454,6 @@ class Trainer:
         if self.last_return > self.best_return:
             self.best_return = self.last_return
             self._save_student(self.folder.best_student_file)
-        window = self.window / max(int(self.window.sum()), 1)
         row: dict[str, Any] = {"step": self.step, "episodes": self.episode}
         row.update(measured.student_columns(), steps_per_s=round(rate, 1))
         row.update(measured.guided_columns())
@@ -481,12 +465,11 @@ class Trainer:
         row.update({key: round(value, 6) for key, value in metrics.items()})
         row.update(self.agent.after_evaluation(self.last_return, row.get("eval_return_guided")))
         if self.gate is not None:
-            row.update(self.gate.window_metrics(int(self.window.sum())))
-        for name, share in zip([*self.names, "student"], window, strict=True):
-            row[f"acted_{name}"] = round(float(share), 4)
+            row.update(self.gate.window_metrics(self.acting.total))
+        row.update(self.acting.columns())
         logger.log(row)
         self.rows = logger.rows
-        self.window[:] = 0
+        self.acting.reset()
 
     def _save_student(self, path: Path, *, measured: bool = True) -> Path | None:
         """The current actor in the native advisor format, with its latest evaluation (unless

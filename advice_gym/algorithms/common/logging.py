@@ -8,7 +8,54 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["MetricsLogger"]
+import numpy as np
+
+from advice_gym.guided_env import AGENT
+
+__all__ = ["ActingShares", "MetricsLogger"]
+
+
+class ActingShares:
+    """Who acted on the training steps since the last evaluation: each advisor, and the
+    student (``acted_<name>`` and ``acted_student`` of a metrics row).
+
+    Args:
+        names: the advisors' names, in the library's order.
+
+    Examples:
+        >>> shares = ActingShares(["expert"])
+        >>> for actor in (0, AGENT, AGENT):
+        ...     shares.count(actor)
+        >>> shares.total, shares.columns()
+        (3, {'acted_expert': 0.3333, 'acted_student': 0.6667})
+        >>> shares.reset(); shares.total
+        0
+    """
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self.names = [*names, "student"]
+        self.counts = np.zeros(len(self.names), dtype=np.int64)
+
+    def count(self, actor: int) -> None:
+        """One step acted by advisor ``actor``, or by the student (`AGENT`)."""
+        self.counts[-1 if actor == AGENT else actor] += 1  # the student's is the last slot
+
+    @property
+    def total(self) -> int:
+        """The steps counted since the last `reset`."""
+        return int(self.counts.sum())
+
+    def columns(self) -> dict[str, float]:
+        """Each actor's share of the steps counted, rounded to 4 places."""
+        shares = self.counts / max(self.total, 1)
+        return {
+            f"acted_{name}": round(float(share), 4)
+            for name, share in zip(self.names, shares, strict=True)
+        }
+
+    def reset(self) -> None:
+        """Start a new window."""
+        self.counts[:] = 0
 
 
 class MetricsLogger:
