@@ -121,6 +121,20 @@ def test_a_closed_advisor_is_offered_with_the_probe_probability():
     assert closed.masked_info(info, rng) is not info
 
 
+def test_the_guided_evaluation_is_offered_only_open_advisors_without_probes():
+    closed = _gate(probe=1.0)  # a consultation would always probe the closed advisor
+    _segments(closed, AGENT, [0.0, 0.1, -0.1, 0.05])
+    _segments(closed, 0, [-1.0, -1.1, -0.9])
+    info = {"advice_valid": np.array([True, True]), "advice": np.ones((2, 1))}
+    offered = closed.evaluation_info(info)
+    assert offered["advice_valid"].tolist() == [False, True]
+    assert offered["advice"] is info["advice"] and info["advice_valid"].all()  # a copy
+    assert closed.evaluation_info({**info, "advice_valid": np.array([True, False])})[
+        "advice_valid"
+    ].tolist() == [False, False]
+    assert _gate().evaluation_info(info)["advice_valid"].tolist() == [True, True]
+
+
 def test_the_state_dict_restores_the_gate_exactly():
     gate = _gate()
     _segments(gate, AGENT, [0.0, 0.1, -0.1, 0.05])
