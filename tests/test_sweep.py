@@ -408,7 +408,41 @@ def test_the_report_gives_the_guided_policy_and_the_critic_check_per_condition(t
     # critic, seed s: mean of 10 (s + 1) * (3, 4, 5) = 40 (s + 1), median over s = 120;
     # collected 20 (s + 1), median 60
     for key in (" lea-v | strong ", " none | no-advice "):
-        assert cells[key][3:] == ["120.0", "60.0", "2.00"]
+        assert cells[key][3:] == ["120.0", "60.0", "2.00", "2.00 [2.00, 2.00]"]
+
+
+def test_the_critic_check_gives_each_seeds_own_ratio_beside_the_ratio_of_medians(tmp_path):
+    """The ratio of the two medians pairs one seed's critic with another seed's return; the
+    last column is each seed's own ratio, its median and range, and a seed whose collected
+    return is not positive is left out of it, as computed here by hand."""
+    from adapters.sweeps.record import record_spec
+    from adapters.sweeps.report import write_report
+    from adapters.sweeps.spec import SweepSpec
+
+    spec = SweepSpec(
+        name="ratios",
+        methods=("none",),
+        libraries={},
+        seeds=(0, 1, 2, 3, 4, 5),
+        last_evaluations=2,
+    )
+    record_spec(spec, tmp_path, 10)
+    # each seed's (critic, collected), the same at both of its last evaluations; seed 5's
+    # collected return is negative
+    checked = [(250.0, 100.0), (160.0, 140.0), (200.0, 225.0), (260.0, 200.0), (130.0, 125.0)]
+    checked.append((-20.0, -10.0))
+    for run in spec.runs(tmp_path):
+        run.folder.mkdir(parents=True)
+        critic, actual = checked[run.seed]
+        lines = ["step,eval_return,eval_value_critic,eval_value_actual"]
+        lines += ["1000,1.0,999.0,1.0"] + [f"{t},2.0,{critic},{actual}" for t in (2000, 3000)]
+        (run.folder / "metrics.csv").write_text("\n".join(lines) + "\n")
+        (run.folder / "done.json").write_text("{}")
+    rows = _table_rows(write_report(tmp_path, reps=200), "checks")
+    cells = [c.strip() for c in rows[" none | no-advice "].split("|")[3:-1]]
+    # medians over the six seeds: critic (160 + 200) / 2 = 180, collected (125 + 140) / 2 =
+    # 132.5, ratio 1.36; the five seeds' own ratios 2.5, 1.143, 0.889, 1.3, 1.04: median 1.143
+    assert cells[3:] == ["180.0", "132.5", "1.36", "1.14 [0.89, 2.50]"]
 
 
 def test_a_run_still_training_is_in_no_table_of_the_report(tmp_path):

@@ -71,6 +71,21 @@ class Condition:
         tails = [s[column][np.isfinite(s[column])][-last:] for s in self.checks if column in s]
         return np.array([t.mean() for t in tails if t.size], dtype=np.float64)
 
+    def critic_ratios(self, last: int) -> NDArray[np.float64]:
+        """Each seed's critic check as one ratio: its mean critic value over its last ``last``
+        evaluations that logged the check, over the mean discounted return collected there
+        (seeds whose collected return is not positive are left out: their ratio reads
+        backwards)."""
+        ratios = []
+        for seed in self.checks:
+            if CRITIC not in seed or ACTUAL not in seed:
+                continue
+            logged = np.isfinite(seed[CRITIC]) & np.isfinite(seed[ACTUAL])
+            critic, actual = seed[CRITIC][logged][-last:], seed[ACTUAL][logged][-last:]
+            if actual.size and actual.mean() > 0:
+                ratios.append(critic.mean() / actual.mean())
+        return np.array(ratios, dtype=np.float64)
+
     def aligned(self) -> NDArray[np.float64]:
         """``(seeds, evaluations)``, cut to the evaluations every seed has."""
         n = min(len(r) for r in self.returns)
@@ -278,7 +293,9 @@ def _checks_table(conditions: list[Condition], last: int, min_seeds: int, reps: 
     then the student); the critic check is the critic's mean ``Q_1(s, mu(s))`` over the
     evaluated states beside the discounted return collected from them. Both are each seed's
     mean over its last ``last`` evaluations that logged them; the critic's columns are
-    medians over seeds.
+    medians over seeds and their ratio, then the median and range of each seed's own ratio
+    (`Condition.critic_ratios`): the ratio of medians pairs one seed's value with another
+    seed's return.
     """
     guided = {c.label + f" [{c.library}]": c.check_finals(GUIDED, last) for c in conditions}
     guided = {k: v for k, v in guided.items() if v.size}
@@ -293,13 +310,15 @@ def _checks_table(conditions: list[Condition], last: int, min_seeds: int, reps: 
         "at test time, the method choosing among their actions and its own (JSRL: the guide "
         "for its current horizon, then the student), IQM over the seeds that logged it. "
         "Critic: its mean Q(s, mu(s)) over the states the student alone visited in "
-        "evaluation, beside the discounted return collected from them, medians over seeds; "
-        "a ratio above 1 is overestimation.",
+        "evaluation, beside the discounted return collected from them, medians over seeds, "
+        "and the ratio of those two medians; then each seed's own ratio, their median and "
+        "[lowest, highest] over seeds. A ratio above 1 is overestimation.",
         "",
         CHECKS_START,
         "| method | library | guided: seeds | guided: final, mean ± std | guided: IQM [95% CI] "
-        "| critic's value | discounted return | critic / actual |",
-        "|---|---|---|---|---|---|---|---|",
+        "| critic's value | discounted return | critic / actual "
+        "| per seed: median [range] |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for cond in conditions:
         key = cond.label + f" [{cond.library}]"
@@ -313,11 +332,17 @@ def _checks_table(conditions: list[Condition], last: int, min_seeds: int, reps: 
                 f"{estimate:.1f} [{low:.1f}, {high:.1f}]",
             ]
         critic, actual = (cond.check_finals(c, last) for c in (CRITIC, ACTUAL))
-        values = ["-", "-", "-"]
+        values = ["-", "-", "-", "-"]
         if critic.size and actual.size:
             q, collected = float(np.median(critic)), float(np.median(actual))
             ratio = f"{q / collected:.2f}" if collected > 0 else "-"
-            values = [f"{q:.1f}", f"{collected:.1f}", ratio]
+            ratios = cond.critic_ratios(last)
+            per_seed = (
+                f"{np.median(ratios):.2f} [{ratios.min():.2f}, {ratios.max():.2f}]"
+                if ratios.size
+                else "-"
+            )
+            values = [f"{q:.1f}", f"{collected:.1f}", ratio, per_seed]
         lines.append(f"| {cond.label} | {cond.library} | " + " | ".join(shown + values) + " |")
     return [*lines, CHECKS_END]
 
