@@ -32,10 +32,13 @@ def test_spaces_unchanged_and_advice_in_reset_and_step_info(hopper):
     assert env.advisor_names == ("half", "mlp", "random")
     assert info["advice"].shape == (3, HOPPER_ACT) and info["advice"].dtype == np.float32
     np.testing.assert_allclose(info["advice"][0], 0.5)
-    np.testing.assert_allclose(info["advice"][1], make_mlp("mlp")(obs[None])[0], rtol=1e-5)
+    # float32 advice: an absolute tolerance too, for components near 0 (actions are O(1))
+    close = {"rtol": 1e-5, "atol": 1e-6}
+    np.testing.assert_allclose(info["advice"][1], make_mlp("mlp")(obs[None])[0], **close)
+    env.action_space.seed(0)
     obs, *_, info = env.step(env.action_space.sample())
     assert set(info) >= ADDED_KEYS
-    np.testing.assert_allclose(info["advice"][1], make_mlp("mlp")(obs[None])[0], rtol=1e-5)
+    np.testing.assert_allclose(info["advice"][1], make_mlp("mlp")(obs[None])[0], **close)
 
 
 def test_added_info_keys_are_fixed_shape_and_public(hopper):
@@ -382,7 +385,7 @@ def test_dm_control_walker_with_flattened_observations():
     env = GuidedEnv(base, [mlp], commitment=2)
     obs, info = env.reset(seed=0)
     assert obs.shape == (24,) and info["advice"].shape == (2, 6)
-    np.testing.assert_allclose(info["advice"][0], mlp(obs[None])[0], rtol=1e-5)
+    np.testing.assert_allclose(info["advice"][0], mlp(obs[None])[0], rtol=1e-5, atol=1e-6)
     env.commit(0)
     _, _, _, _, info = env.step(env.action_space.sample())
     assert info["acted_by"] == 0
