@@ -7,12 +7,14 @@ import csv
 import gymnasium as gym
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
 torch = pytest.importorskip("torch")
 
 from advice_gym import CallableAdvisor, GuidedEnv  # noqa: E402
 from advice_gym.algorithms import TD3, AgentConfig, Trainer, load_config  # noqa: E402
 from advice_gym.algorithms.common.buffer import Batch  # noqa: E402
+from advice_gym.algorithms.evaluation import episode_seed  # noqa: E402
 from advice_gym.algorithms.ibrl import IBRL, IBRLOptions, ibrl_act, soft_choice  # noqa: E402
 from advice_gym.algorithms.jsrl import JSRL, JSRLOptions  # noqa: E402
 
@@ -193,6 +195,56 @@ def test_jsrl_scores_the_combined_policy_and_its_judge_moves_the_curriculum(tmp_
         judged, other = other, judged
     assert logged == _curriculum([float(r[judged]) for r in rows], 40, 4, 0.1)
     assert logged != _curriculum([float(r[other]) for r in rows], 40, 4, 0.1)
+
+
+@pytest.mark.parametrize("strategy", ["curriculum", "random"])
+def test_jsrl_from_the_guides_episode_length_measures_it_at_the_first_evaluation(
+    tmp_path, strategy
+):
+    # a guide that makes Hopper-v5 fall within about 22 steps: with the time limit (1000) as
+    # the largest h the student would never act; with max_horizon "guide" h starts at the
+    # longest of the guide's episodes at the first evaluation
+    guide = CallableAdvisor(lambda obs: np.full((len(obs), 3), 1.0), name="guide")
+    options = {"max_horizon": "guide", "stages": 4, "strategy": strategy}
+    more = {"advice.options": options, "env_id": "Hopper-v5"}
+    config = _short_run(tmp_path, "jsrl", 600, 300, 2, warmup=0, **more)
+    trainer = Trainer(config, [guide])
+    trainer.run()
+    first, second = list(csv.DictReader((tmp_path / "metrics.csv").open()))
+    env = gym.make("Hopper-v5")
+    lengths = []  # the guide alone from the first evaluation's start states, by hand
+    for episode in range(2):
+        env.reset(seed=episode_seed(episode_seed(0, 10**6), episode))
+        steps, done = 0, False
+        while not done:
+            _, _, terminated, truncated, _ = env.step(np.full(3, 1.0))
+            steps, done = steps + 1, terminated or truncated
+        lengths.append(steps)
+    assert 15 < max(lengths) < 30
+    assert float(first["acted_guide"]) == 1.0  # whole episodes until the guide is measured
+    assert float(first["eval_guided_advice_share"]) == 1.0  # the guide alone
+    assert float(first["jsrl_horizon"]) == max(lengths)
+    assert trainer.agent.horizons == [round(max(lengths) * (4 - i) / 4) for i in range(5)]
+    if strategy == "random":  # h below the guide's length: the student acts after h steps
+        assert 0.0 < float(second["acted_student"]) < 1.0
+    restored = JSRL(11, env.action_space, AgentConfig(hidden_sizes=(16,)), options=JSRLOptions())
+    restored.load_state_dict(trainer.agent.state_dict())
+    assert (restored.max_horizon, restored.guide_measured) == (max(lengths), True)
+
+
+def test_jsrl_max_horizon_is_steps_or_guide():
+    assert JSRLOptions(max_horizon="guide").max_horizon == "guide"
+    for bad in (0, "guides"):
+        with pytest.raises(ValidationError):
+            JSRLOptions(max_horizon=bad)
+    agent = JSRL(
+        3,
+        PENDULUM.action_space,
+        AgentConfig(hidden_sizes=(8,)),
+        options=JSRLOptions(max_horizon="guide"),
+    )
+    with pytest.raises(ValueError, match="needs the guided policy's episode lengths"):
+        agent.after_evaluation(-500.0, -400.0)
 
 
 def _curriculum(returns: list[float], largest: int, stages: int, tolerance: float) -> list[float]:

@@ -94,7 +94,7 @@ def evaluate_guided(
     episodes: int,
     seed: int,
     choose: GuidedChoice,
-) -> tuple[list[float], float]:
+) -> tuple[list[float], float, list[int]]:
     """Returns of the guided policy: at every step ``choose(obs, info, mu(s))`` picks among the
     advice and the student's deterministic action, and the pick acts for that step (IBRL's
     protocol, for a user who keeps the advisors at deployment). ``info`` also holds
@@ -102,9 +102,9 @@ def evaluate_guided(
     `evaluate`'s with the same ``seed``.
 
     Returns:
-        The returns, and the share of steps an advisor acted.
+        The returns, the share of steps an advisor acted, and the episodes' lengths.
     """
-    returns, advised, steps = [], 0, 0
+    returns, lengths, advised, steps = [], [], 0, 0
     for episode in range(episodes):
         obs, info = env.reset(seed=episode_seed(seed, episode))
         total, done, t = 0.0, False, 0
@@ -120,7 +120,8 @@ def evaluate_guided(
             total += float(reward)
             done = terminated or truncated
         returns.append(total)
-    return returns, advised / max(steps, 1)
+        lengths.append(t)
+    return returns, advised / max(steps, 1), lengths
 
 
 @dataclass(frozen=True)
@@ -134,6 +135,8 @@ class Evaluation:
     guided_advice_share: float | None
     """The share of the guided policy's steps on which an advisor acted."""
     check: CriticCheck
+    guided_lengths: list[int] | None = None
+    """The guided policy's episodes' lengths, in steps."""
 
     @property
     def mean_return(self) -> float:
@@ -203,7 +206,7 @@ def evaluate_policies(
     """
     check = CriticCheck(gamma)
     returns = evaluate(agent, env, episodes, seed, values=check)
-    guided, share = None, None
+    guided, share, lengths = None, None, None
     if guided_env is not None and choose is not None:
-        guided, share = evaluate_guided(agent, guided_env, episodes, seed, choose)
-    return Evaluation(returns, guided, share, check)
+        guided, share, lengths = evaluate_guided(agent, guided_env, episodes, seed, choose)
+    return Evaluation(returns, guided, share, check, lengths)

@@ -2,10 +2,14 @@
 
 The guide (the library's one advisor) acts for the first ``h`` steps of each episode and the
 student after that, with its exploration noise; the student learns off-policy from every
-transition, the guide's included. ``h`` runs through ``stages + 1`` values from the task's time
-limit (or ``max_horizon``) down to 0. With the ``curriculum`` strategy it steps down after an
-evaluation of the student alone whose return reaches the best so far, less ``tolerance`` times
-its size; with ``random``, each episode draws ``h`` uniformly below the largest value.
+transition, the guide's included. ``h`` runs through ``stages + 1`` values from the largest
+down to 0. The largest is ``max_horizon``: a number of steps, the task's time limit (``None``,
+the default), or ``guide``, the guide's own episode length, as JSRL's curriculum starts. With
+``guide`` the guide acts whole episodes until the first evaluation, whose combined policy is
+then the guide alone: its longest episode sets the largest ``h``. With the ``curriculum``
+strategy ``h`` steps down after an evaluation of the student alone whose return reaches the
+best so far, less ``tolerance`` times its size; with ``random``, each episode draws ``h``
+uniformly below the largest value.
 
 Each evaluation scores two policies: the student alone (the headline, ``eval_return``) and
 the combined one, the guide for the first ``h`` steps of each episode and the student's
@@ -16,7 +20,8 @@ rule of the library ``jumpstart-rl``, whose evaluations score the combined polic
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from collections.abc import Sequence
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from gymnasium import spaces
@@ -38,7 +43,8 @@ class JSRLOptions(BaseModel):
     Attributes:
         strategy: ``curriculum`` (``h`` steps down as the student improves) or ``random``.
         stages: the number of steps from the largest ``h`` to 0.
-        max_horizon: the largest ``h``; ``None``: the task's time limit.
+        max_horizon: the largest ``h``: steps; ``None``: the task's time limit; ``guide``: the
+            guide's longest episode at the first evaluation.
         tolerance: ``curriculum``: step down when an evaluation reaches
             ``best - tolerance * |best|``.
         judge: ``curriculum``: whose evaluation returns decide the steps, ``student`` (the
@@ -49,7 +55,7 @@ class JSRLOptions(BaseModel):
 
     strategy: Literal["curriculum", "random"] = "curriculum"
     stages: int = Field(10, ge=1)
-    max_horizon: int | None = Field(None, ge=1)
+    max_horizon: Annotated[int, Field(ge=1)] | Literal["guide"] | None = None
     tolerance: float = Field(0.05, ge=0.0)
     judge: Literal["student", "combined"] = "student"
 
@@ -72,6 +78,18 @@ class JSRL(TD3):
         ...              options=JSRLOptions(stages=4, max_horizon=200, judge="combined"))
         >>> [agent.after_evaluation(-900, guided)["jsrl_horizon"] for guided in (-300, -250)]
         [200.0, 150.0]
+
+        From the guide's own episode length: the first evaluation's longest guided episode
+        (here 83 steps) sets the largest ``h``:
+
+        >>> agent = JSRL(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(8,)),
+        ...              options=JSRLOptions(stages=4, max_horizon="guide"))
+        >>> agent.episode_horizon(200, np.random.default_rng(0))  # before: whole episodes
+        200
+        >>> agent.after_evaluation(-900, -300, guided_lengths=[80, 83, 79])
+        {'jsrl_horizon': 83.0}
+        >>> agent.horizons
+        [83, 62, 42, 21, 0]
     """
 
     def __init__(
@@ -85,7 +103,10 @@ class JSRL(TD3):
     ) -> None:
         super().__init__(obs_size, action_space, config, device)
         self.options = options
-        self.max_horizon = options.max_horizon
+        self.max_horizon = options.max_horizon if isinstance(options.max_horizon, int) else None
+        self.guide_measured = options.max_horizon != "guide"
+        """Whether the largest ``h`` is set (``max_horizon: guide``: after the first
+        evaluation)."""
         self.stage = 0
         self.best = -np.inf
 
@@ -106,19 +127,30 @@ class JSRL(TD3):
         """``h`` for an episode that starts now."""
         if self.max_horizon is None:
             self.max_horizon = int(time_limit or DEFAULT_HORIZON)
+        if not self.guide_measured:  # the guide acts whole episodes until it is measured
+            return self.max_horizon
         if self.options.strategy == "random":
             return int(rng.integers(0, self.max_horizon))
         return self.horizon
 
     def after_evaluation(
-        self, student_return: float, guided_return: float | None = None
+        self,
+        student_return: float,
+        guided_return: float | None = None,
+        guided_lengths: Sequence[int] | None = None,
     ) -> dict[str, float]:
         """The curriculum's step: down one stage when the judged return (``judge``) reaches
-        the tolerated best.
+        the tolerated best. With ``max_horizon: guide``, the first evaluation sets the largest
+        ``h`` to the longest of ``guided_lengths`` (the guide alone, then) instead.
 
         Raises:
-            ValueError: ``judge`` is ``combined`` and no combined return was measured.
+            ValueError: ``judge`` is ``combined`` and no combined return was measured, or
+                ``max_horizon`` is ``guide`` and no guided episode was measured.
         """
+        if not self.guide_measured:
+            if not guided_lengths:
+                raise ValueError("max_horizon 'guide' needs the guided policy's episode lengths")
+            self.max_horizon, self.guide_measured = int(max(guided_lengths)), True
         if self.options.strategy == "curriculum":
             judged = student_return
             if self.options.judge == "combined":
@@ -134,13 +166,19 @@ class JSRL(TD3):
 
     def extra_state(self) -> dict[str, Any]:
         """The curriculum's position."""
-        return {"stage": self.stage, "best": float(self.best), "max_horizon": self.max_horizon or 0}
+        return {
+            "stage": self.stage,
+            "best": float(self.best),
+            "max_horizon": self.max_horizon or 0,
+            "guide_measured": self.guide_measured,
+        }
 
     def load_extra_state(self, state: dict[str, Any]) -> None:
         """Restore `extra_state`."""
         if state:
             self.stage, self.best = int(state["stage"]), float(state["best"])
             self.max_horizon = int(state["max_horizon"]) or None
+            self.guide_measured = bool(state.get("guide_measured", True))
 
 
 def jsrl_act(
@@ -166,6 +204,9 @@ def jsrl_choice(
     agent: TD3, obs: np.ndarray, info: dict[str, Any], advice: AdviceConfig, student: np.ndarray
 ) -> int:
     """JSRL's combined policy at test time: the guide (advisor 0) for the first ``h`` steps of
-    the episode (``info["episode_step"]`` counts them), the student after."""
+    the episode (``info["episode_step"]`` counts them), the student after; the guide alone
+    while its episode length is being measured (``max_horizon: guide``)."""
+    if isinstance(agent, JSRL) and not agent.guide_measured:
+        return 0
     horizon = agent.horizon if isinstance(agent, JSRL) else 0
     return 0 if int(info["episode_step"]) < horizon else len(info["advice"])

@@ -350,11 +350,14 @@ class TD3:
         return -self.policy_value(obs, self.actor(obs)).mean(dim=-1), {}
 
     def after_evaluation(
-        self, student_return: float, guided_return: float | None = None
+        self,
+        student_return: float,
+        guided_return: float | None = None,
+        guided_lengths: Sequence[int] | None = None,
     ) -> dict[str, float]:
         """Called after each evaluation with the student's mean return, and the guided
-        policy's where the method has one; what it returns is logged with them (a hook for
-        curricula such as JSRL's)."""
+        policy's mean return and episode lengths where the method has one; what it returns is
+        logged with them (a hook for curricula such as JSRL's)."""
         return {}
 
     def extra_state(self) -> dict[str, Any]:

@@ -463,7 +463,10 @@ class Trainer:
             row["reuse_prob"], row["commitment"] = now.reuse_prob, now.commitment
         row.update(measured.critic_columns())
         row.update({key: round(value, 6) for key, value in metrics.items()})
-        row.update(self.agent.after_evaluation(self.last_return, row.get("eval_return_guided")))
+        guided_return = row.get("eval_return_guided")
+        row.update(
+            self.agent.after_evaluation(self.last_return, guided_return, measured.guided_lengths)
+        )
         if self.gate is not None:
             row.update(self.gate.window_metrics(self.acting.total))
         row.update(self.acting.columns())
