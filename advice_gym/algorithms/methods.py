@@ -490,7 +490,7 @@ register_method(
     Method(
         "jsrl",
         "JSRL: the advisor acts for the first h steps of each episode, h shrinking on a "
-        "curriculum (advice.options: strategy, stages, tolerance, judge)",
+        "curriculum (advice.options: strategy, stages, max_horizon, tolerance, judge)",
         JSRL,
         act=jsrl_act,
         uses_advisors=True,
