@@ -197,15 +197,18 @@ def test_jsrl_scores_the_combined_policy_and_its_judge_moves_the_curriculum(tmp_
     assert logged != _curriculum([float(r[other]) for r in rows], 40, 4, 0.1)
 
 
-@pytest.mark.parametrize("strategy", ["curriculum", "random"])
+@pytest.mark.parametrize(
+    ("strategy", "measure"),
+    [("curriculum", "guide"), ("random", "guide"), ("curriculum", "guide-mean")],
+)
 def test_jsrl_from_the_guides_episode_length_measures_it_at_the_first_evaluation(
-    tmp_path, strategy
+    tmp_path, strategy, measure
 ):
     # a guide that makes Hopper-v5 fall within about 22 steps: with the time limit (1000) as
     # the largest h the student would never act; with max_horizon "guide" h starts at the
     # longest of the guide's episodes at the first evaluation
     guide = CallableAdvisor(lambda obs: np.full((len(obs), 3), 1.0), name="guide")
-    options = {"max_horizon": "guide", "stages": 4, "strategy": strategy}
+    options = {"max_horizon": measure, "stages": 4, "strategy": strategy}
     more = {"advice.options": options, "env_id": "Hopper-v5"}
     config = _short_run(tmp_path, "jsrl", 600, 300, 2, warmup=0, **more)
     trainer = Trainer(config, [guide])
@@ -221,19 +224,21 @@ def test_jsrl_from_the_guides_episode_length_measures_it_at_the_first_evaluation
             steps, done = steps + 1, terminated or truncated
         lengths.append(steps)
     assert 15 < max(lengths) < 30
+    largest = max(lengths) if measure == "guide" else round(sum(lengths) / len(lengths))
     assert float(first["acted_guide"]) == 1.0  # whole episodes until the guide is measured
     assert float(first["eval_guided_advice_share"]) == 1.0  # the guide alone
-    assert float(first["jsrl_horizon"]) == max(lengths)
-    assert trainer.agent.horizons == [round(max(lengths) * (4 - i) / 4) for i in range(5)]
+    assert float(first["jsrl_horizon"]) == largest
+    assert trainer.agent.horizons == [round(largest * (4 - i) / 4) for i in range(5)]
     if strategy == "random":  # h below the guide's length: the student acts after h steps
         assert 0.0 < float(second["acted_student"]) < 1.0
     restored = JSRL(11, env.action_space, AgentConfig(hidden_sizes=(16,)), options=JSRLOptions())
     restored.load_state_dict(trainer.agent.state_dict())
-    assert (restored.max_horizon, restored.guide_measured) == (max(lengths), True)
+    assert (restored.max_horizon, restored.guide_measured) == (largest, True)
 
 
 def test_jsrl_max_horizon_is_steps_or_guide():
     assert JSRLOptions(max_horizon="guide").max_horizon == "guide"
+    assert JSRLOptions(max_horizon="guide-mean").max_horizon == "guide-mean"
     for bad in (0, "guides"):
         with pytest.raises(ValidationError):
             JSRLOptions(max_horizon=bad)

@@ -4,9 +4,10 @@ The guide (the library's one advisor) acts for the first ``h`` steps of each epi
 student after that, with its exploration noise; the student learns off-policy from every
 transition, the guide's included. ``h`` runs through ``stages + 1`` values from the largest
 down to 0. The largest is ``max_horizon``: a number of steps, the task's time limit (``None``,
-the default), or ``guide``, the guide's own episode length, as JSRL's curriculum starts. With
-``guide`` the guide acts whole episodes until the first evaluation, whose combined policy is
-then the guide alone: its longest episode sets the largest ``h``. With the ``curriculum``
+the default), or the guide's own episode length, as JSRL's curriculum starts: ``guide`` (its
+longest) or ``guide-mean`` (its mean). With either, the guide acts whole episodes until the
+first evaluation, whose combined policy is then the guide alone: its episodes there set the
+largest ``h``. With the ``curriculum``
 strategy ``h`` steps down after an evaluation of the student alone whose return reaches the
 best so far, less ``tolerance`` times its size; with ``random``, each episode draws ``h``
 uniformly below the largest value.
@@ -44,7 +45,8 @@ class JSRLOptions(BaseModel):
         strategy: ``curriculum`` (``h`` steps down as the student improves) or ``random``.
         stages: the number of steps from the largest ``h`` to 0.
         max_horizon: the largest ``h``: steps; ``None``: the task's time limit; ``guide``: the
-            guide's longest episode at the first evaluation.
+            guide's longest episode at the first evaluation; ``guide-mean``: the mean length
+            of its episodes there, rounded.
         tolerance: ``curriculum``: step down when an evaluation reaches
             ``best - tolerance * |best|``.
         judge: ``curriculum``: whose evaluation returns decide the steps, ``student`` (the
@@ -55,7 +57,7 @@ class JSRLOptions(BaseModel):
 
     strategy: Literal["curriculum", "random"] = "curriculum"
     stages: int = Field(10, ge=1)
-    max_horizon: Annotated[int, Field(ge=1)] | Literal["guide"] | None = None
+    max_horizon: Annotated[int, Field(ge=1)] | Literal["guide", "guide-mean"] | None = None
     tolerance: float = Field(0.05, ge=0.0)
     judge: Literal["student", "combined"] = "student"
 
@@ -90,6 +92,13 @@ class JSRL(TD3):
         {'jsrl_horizon': 83.0}
         >>> agent.horizons
         [83, 62, 42, 21, 0]
+
+        Or from the mean of the guide's episodes:
+
+        >>> agent = JSRL(3, gym.make("Pendulum-v1").action_space, AgentConfig(hidden_sizes=(8,)),
+        ...              options=JSRLOptions(stages=4, max_horizon="guide-mean"))
+        >>> agent.after_evaluation(-900, -300, guided_lengths=[80, 83, 79])
+        {'jsrl_horizon': 81.0}
     """
 
     def __init__(
@@ -104,7 +113,7 @@ class JSRL(TD3):
         super().__init__(obs_size, action_space, config, device)
         self.options = options
         self.max_horizon = options.max_horizon if isinstance(options.max_horizon, int) else None
-        self.guide_measured = options.max_horizon != "guide"
+        self.guide_measured = options.max_horizon not in ("guide", "guide-mean")
         """Whether the largest ``h`` is set (``max_horizon: guide``: after the first
         evaluation)."""
         self.stage = 0
@@ -140,17 +149,23 @@ class JSRL(TD3):
         guided_lengths: Sequence[int] | None = None,
     ) -> dict[str, float]:
         """The curriculum's step: down one stage when the judged return (``judge``) reaches
-        the tolerated best. With ``max_horizon: guide``, the first evaluation sets the largest
-        ``h`` to the longest of ``guided_lengths`` (the guide alone, then) instead.
+        the tolerated best. With ``max_horizon: guide`` (or ``guide-mean``), the first
+        evaluation sets the largest ``h`` to the longest (or the rounded mean) of
+        ``guided_lengths`` (the guide alone, then) instead.
 
         Raises:
             ValueError: ``judge`` is ``combined`` and no combined return was measured, or
-                ``max_horizon`` is ``guide`` and no guided episode was measured.
+                ``max_horizon`` is measured from the guide and no guided episode was.
         """
         if not self.guide_measured:
             if not guided_lengths:
-                raise ValueError("max_horizon 'guide' needs the guided policy's episode lengths")
-            self.max_horizon, self.guide_measured = int(max(guided_lengths)), True
+                raise ValueError(
+                    f"max_horizon {self.options.max_horizon!r} needs the guided policy's "
+                    "episode lengths"
+                )
+            mean = self.options.max_horizon == "guide-mean"
+            measured = round(float(np.mean(guided_lengths))) if mean else max(guided_lengths)
+            self.max_horizon, self.guide_measured = max(int(measured), 1), True
         if self.options.strategy == "curriculum":
             judged = student_return
             if self.options.judge == "combined":
