@@ -7,10 +7,9 @@ down to 0. The largest is ``max_horizon``: a number of steps, the task's time li
 the default), or the guide's own episode length, as JSRL's curriculum starts: ``guide`` (its
 longest) or ``guide-mean`` (its mean). With either, the guide acts whole episodes until the
 first evaluation, whose combined policy is then the guide alone: its episodes there set the
-largest ``h``. With the ``curriculum``
-strategy ``h`` steps down after an evaluation of the student alone whose return reaches the
-best so far, less ``tolerance`` times its size; with ``random``, each episode draws ``h``
-uniformly below the largest value.
+largest ``h``. With the ``curriculum`` strategy ``h`` steps down after an evaluation of the
+student alone whose return reaches the best so far, less ``tolerance`` times its size; with
+``random``, each episode draws ``h`` uniformly below the largest value.
 
 Each evaluation scores two policies: the student alone (the headline, ``eval_return``) and
 the combined one, the guide for the first ``h`` steps of each episode and the student's
@@ -114,7 +113,7 @@ class JSRL(TD3):
         self.options = options
         self.max_horizon = options.max_horizon if isinstance(options.max_horizon, int) else None
         self.guide_measured = options.max_horizon not in ("guide", "guide-mean")
-        """Whether the largest ``h`` is set (``max_horizon: guide``: after the first
+        """Whether the largest ``h`` is set (``guide`` and ``guide-mean``: after the first
         evaluation)."""
         self.stage = 0
         self.best = -np.inf
@@ -220,7 +219,7 @@ def jsrl_choice(
 ) -> int:
     """JSRL's combined policy at test time: the guide (advisor 0) for the first ``h`` steps of
     the episode (``info["episode_step"]`` counts them), the student after; the guide alone
-    while its episode length is being measured (``max_horizon: guide``)."""
+    while its episode length is being measured (``guide``, ``guide-mean``)."""
     if isinstance(agent, JSRL) and not agent.guide_measured:
         return 0
     horizon = agent.horizon if isinstance(agent, JSRL) else 0
