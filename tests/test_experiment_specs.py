@@ -288,6 +288,8 @@ SHARED_RUNS = [  # (spec, the spec whose runs it copies, the runs copied, how ma
     ("walker2d-adversary-lea-p", "walker2d-advice", {"none/*/default/*"}, 5),
     ("lea-p-terms-hopper", "advisor-quality-hopper", {"*/*/default/*"}, 15),
     ("goal-hopper-10-seeds", "advisor-quality-hopper", {"*/*/default/seed[0-4]"}, 10),
+    ("jsrl-horizon-mean-weak-hopper", "advisor-quality-hopper", {"*/*/default/*"}, 10),
+    ("jsrl-horizon-mean-weak-hopper", "jsrl-horizon-hopper", {"jsrl/weak/guide/*"}, 5),
 ]
 
 
